@@ -1,0 +1,44 @@
+# Helpers shared by every folder's CMakeLists.txt.
+
+# Warnings for our own targets only.
+set(WAVEFIT_WARNINGS -Wall -Wextra)
+
+# wavefit_add_library(NAME SOURCES src... [DEPS target...])
+# Creates wavefit_NAME with alias wavefit::NAME, includes rooted at the repository, installed and
+# exported. Headers listed in SOURCES that end in .h are installed under include/wavefit/<folder>.
+function(wavefit_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(wavefit_${name} ${ARG_SOURCES})
+  add_library(wavefit::${name} ALIAS wavefit_${name})
+  set_target_properties(wavefit_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME wavefit_${name})
+  target_compile_features(wavefit_${name} PUBLIC cxx_std_17)
+  target_compile_options(wavefit_${name} PRIVATE ${WAVEFIT_WARNINGS})
+  target_include_directories(wavefit_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/wavefit>)
+  target_link_libraries(wavefit_${name} PUBLIC ${ARG_DEPS})
+  install(TARGETS wavefit_${name} EXPORT wavefitTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  foreach(src ${ARG_SOURCES})
+    if(src MATCHES "\\.h$")
+      get_filename_component(sub ${src} DIRECTORY)
+      install(FILES ${src} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wavefit/${folder}/${sub})
+    endif()
+  endforeach()
+endfunction()
+
+# wavefit_add_test(NAME SOURCES src... [DEPS target...])
+# One GoogleTest executable per unit, its tests discovered by ctest. Tests find the shared data
+# through WAVEFIT_SHARED_DATA_DIR (../shared/data beside the checkout) and skip when it is absent.
+function(wavefit_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${WAVEFIT_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} wavefit_test_support GTest::gtest GTest::gtest_main)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+    PROPERTIES ENVIRONMENT "WAVEFIT_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
+endfunction()

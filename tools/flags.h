@@ -1,0 +1,17 @@
+#pragma once
+
+// Flags shared by several subcommands. A command lists the ones it reads in
+// Command::shared_flags; flags used by one command only are defined in that command's file.
+
+#include <gflags/gflags.h>
+
+DECLARE_string(markers);      // Marker file: .c3d or .trc.
+DECLARE_string(model);        // Kinematic model: .urdf.
+DECLARE_string(markerset);    // Marker set CSV: marker,link,x,y,z[,weight].
+DECLARE_string(out);          // Output file or directory.
+DECLARE_double(scale);        // Uniform performer scale.
+DECLARE_string(link_scales);  // Per-link scale CSV: link,scale.
+DECLARE_string(marker_map);   // file_label,model_marker renaming CSV.
+DECLARE_double(start);        // Start of the time window, s.
+DECLARE_double(end);          // End of the time window, s (negative: to the end).
+DECLARE_int32(seed);          // Random seed.

@@ -1,0 +1,38 @@
+# Sourced by tools/test.sh, tools/demo.sh and .ci/run: installs the Debian 12 packages wavefit
+# needs when (and only when) some are missing, then configures and builds into a build folder.
+
+WAVEFIT_PACKAGES=(
+  cmake g++ make pkg-config
+  libeigen3-dev libceres-dev libsuitesparse-dev libgoogle-glog-dev libgflags-dev
+  libgtest-dev libgmock-dev libbenchmark-dev liburdfdom-dev
+  python3 python3-numpy python3-matplotlib
+)
+
+# wavefit_install_packages PACKAGE...: apt-get installs those not yet installed.
+wavefit_install_packages() {
+  local missing=()
+  local package
+  for package in "$@"; do
+    dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
+      missing+=("$package")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "wavefit: installing missing Debian packages: ${missing[*]}"
+    if [ "$(id -u)" -ne 0 ]; then
+      echo "wavefit: error: run as root to install packages (or install them: ${missing[*]})" >&2
+      return 1
+    fi
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
+  fi
+}
+
+# wavefit_build BUILD_DIR [CMAKE_ARGS...]: configures (once) and builds with all cores.
+wavefit_build() {
+  local dir="$1"
+  shift
+  if [ ! -f "$dir/CMakeCache.txt" ] || [ $# -gt 0 ]; then
+    cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  fi
+  cmake --build "$dir" -j"$(nproc)"
+}
