@@ -1,5 +1,6 @@
 # wavefit::kinematics: twist models (product of exponentials), URDF loading, marker sets (Eigen, urdfdom).
-file(GLOB WAVEFIT_KINEMATICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+file(GLOB WAVEFIT_KINEMATICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/*.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.h)
 if(WAVEFIT_KINEMATICS_SOURCES)
   wavefit_add_library(kinematics SOURCES ${WAVEFIT_KINEMATICS_SOURCES} DEPS Eigen3::Eigen wavefit::io)
   target_link_libraries(wavefit_kinematics PRIVATE urdfdom::urdfdom_model)

@@ -1,0 +1,98 @@
+#include "kinematics/scaling.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/io/csv.h"
+#include "kinematics/internal/model_access.h"
+
+namespace wavefit::kinematics {
+
+bool SetBodyScales(const std::vector<double>& body_scales, Model* model, std::string* error) {
+  if (static_cast<int>(body_scales.size()) != model->num_bodies()) {
+    std::ostringstream message;
+    message << "expected " << model->num_bodies() << " body scales, got " << body_scales.size();
+    *error = message.str();
+    return false;
+  }
+  for (size_t b = 0; b < body_scales.size(); ++b) {
+    if (!std::isfinite(body_scales[b]) || body_scales[b] <= 0) {
+      std::ostringstream message;
+      message << "scale of body '" << model->body(static_cast<int>(b)).name
+              << "' must be positive, got " << body_scales[b];
+      *error = message.str();
+      return false;
+    }
+  }
+  internal::ModelAccess::SetBodyScales(body_scales, model);
+  return true;
+}
+
+bool ApplyScales(double uniform_scale,
+                 const std::string& link_scales_csv,
+                 Model* model,
+                 std::string* error) {
+  if (!std::isfinite(uniform_scale) || uniform_scale <= 0) {
+    std::ostringstream message;
+    message << "scale must be positive, got " << uniform_scale;
+    *error = message.str();
+    return false;
+  }
+  const int num_bodies = model->num_bodies();
+  std::vector<double> listed(num_bodies, 0.0);  // 0: not listed
+  if (!link_scales_csv.empty()) {
+    io::CsvTable table;
+    if (!io::ReadCsv(link_scales_csv, &table, error)) return false;
+    const int link_column = table.Column("link");
+    const int scale_column = table.Column("scale");
+    if (link_column < 0 || scale_column < 0) {
+      *error = link_scales_csv + ": missing column '" + (link_column < 0 ? "link" : "scale") +
+               "' (header must be link,scale)";
+      return false;
+    }
+    for (int row = 0; row < static_cast<int>(table.rows.size()); ++row) {
+      const std::string& link = table.rows[row][link_column];
+      const std::string& text = table.rows[row][scale_column];
+      if (link.empty()) {
+        *error = table.ErrorAt(row, "missing value in column 'link'");
+        return false;
+      }
+      double scale = 0;
+      if (!io::ParseDouble(text, &scale)) {
+        *error = table.ErrorAt(row, "bad number '" + text + "' in column 'scale'");
+        return false;
+      }
+      if (scale <= 0) {
+        *error = table.ErrorAt(row, "scale must be positive, got " + text);
+        return false;
+      }
+      const LinkFrame* frame = model->FindLink(link);
+      if (frame == nullptr) {
+        *error = table.ErrorAt(row, "unknown link '" + link + "'");
+        return false;
+      }
+      const Body& body = model->body(frame->body);
+      if (body.name != link) {
+        *error = table.ErrorAt(row, "link '" + link + "' is merged into body '" + body.name +
+                                        "' by a fixed joint; scale '" + body.name + "' instead");
+        return false;
+      }
+      if (listed[frame->body] != 0) {
+        *error = table.ErrorAt(row, "duplicate link '" + link + "'");
+        return false;
+      }
+      listed[frame->body] = scale;
+    }
+  }
+  // Parents precede children, so one forward pass propagates each listed factor down its subtree.
+  std::vector<double> scales(num_bodies, 1.0);
+  for (int b = 0; b < num_bodies; ++b) {
+    const int parent = model->body(b).parent;
+    scales[b] = listed[b] != 0 ? listed[b] : (parent >= 0 ? scales[parent] : 1.0);
+  }
+  for (double& s : scales) s *= uniform_scale;
+  internal::ModelAccess::SetBodyScales(scales, model);
+  return true;
+}
+
+}  // namespace wavefit::kinematics

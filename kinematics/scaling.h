@@ -1,0 +1,35 @@
+#pragma once
+
+// Scaling a model to a performer (paper §2: the robot's kinematic tree scaled to the performer).
+// Each body has a scale factor; its geometry - the origins of its child joints, the frames of the
+// links merged into it and its markers' offsets - is the file geometry times that factor. So a
+// uniform factor s scales every body pose and marker position about the root origin by s at
+// q = 0 and leaves joint axes and angles alone.
+
+#include <string>
+#include <vector>
+
+#include "kinematics/model.h"
+
+namespace wavefit::kinematics {
+
+/// Sets the body scales from a uniform factor and an optional per-link CSV `link,scale` (header
+/// required, '#' comments; `link` must be a link that carries a body, not one merged by a fixed
+/// joint). A listed link's factor applies to its whole subtree, down to the next listed link,
+/// whose own factor takes over there (factors do not compound); every factor is then multiplied
+/// by `uniform_scale`. Scales are relative to the file geometry, so a later call replaces an
+/// earlier one; markers added later are scaled too. All or nothing: on error `*model` is
+/// unchanged.
+/// @returns false with one-line `error`: non-positive or non-finite factor, "PATH: ..." or
+/// "PATH:LINE: ..." (unreadable, missing column, unknown or merged link, duplicate link, bad
+/// number).
+bool ApplyScales(double uniform_scale,
+                 const std::string& link_scales_csv,
+                 Model* model,
+                 std::string* error);
+
+/// Sets every body's scale directly (size model->num_bodies(), each > 0 and finite), e.g. from a
+/// calibration. @returns false with `error` on a bad size or value.
+bool SetBodyScales(const std::vector<double>& body_scales, Model* model, std::string* error);
+
+}  // namespace wavefit::kinematics
