@@ -1,0 +1,245 @@
+#include "core/io/trc.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "core/io/atomic_file.h"
+#include "core/io/c3d_reader.h"
+#include "core/io/csv.h"
+
+namespace wavefit::io {
+namespace {
+
+// Splits `text` into lines, dropping a trailing CR from each.
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  size_t begin = 0;
+  while (begin < text.size()) {
+    size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(begin, end - begin);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(std::move(line));
+    begin = end + 1;
+  }
+  return lines;
+}
+
+bool IsBlank(const std::string& line) { return Trim(line).empty(); }
+
+bool IsNan(const std::string& field) {
+  if (field.size() < 3) return false;
+  std::string lower;
+  for (char c : field) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return lower == "nan" || lower == "-nan" || lower == "+nan" || lower.rfind("nan(", 0) == 0 ||
+         lower.rfind("-nan(", 0) == 0 || lower == "1.#qnan" || lower == "-1.#ind";
+}
+
+std::string FileName(const std::string& path) {
+  const size_t slash = path.find_last_of("/\\");
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+}  // namespace
+
+bool ParseTrc(const std::string& text, const std::string& name, MarkerData* data, std::string* error) {
+  auto fail = [&](size_t line, const std::string& message) {
+    *error = name + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message;
+    return false;
+  };
+  const std::vector<std::string> lines = Lines(text);
+  if (lines.empty()) return fail(0, "empty file");
+  if (lines[0].rfind("PathFileType", 0) != 0) {
+    return fail(1, "not a TRC file (first line does not start with PathFileType)");
+  }
+  if (lines.size() < 5) return fail(lines.size(), "truncated TRC header (needs 5 lines)");
+  const std::vector<std::string> keys = SplitAndTrim(lines[1], '\t');
+  const std::vector<std::string> values = SplitAndTrim(lines[2], '\t');
+  auto value_of = [&](const std::string& key, std::string* value) {
+    for (size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] == key) {
+        *value = i < values.size() ? values[i] : std::string();
+        return true;
+      }
+    }
+    return false;
+  };
+  std::string field;
+  double rate = 0;
+  if (!value_of("DataRate", &field)) return fail(2, "header has no DataRate");
+  if (!ParseDouble(field, &rate) || !(rate > 0) || rate > 1e7) {
+    return fail(3, "DataRate '" + field + "' is not a positive number");
+  }
+  long long num_frames = 0, num_markers = 0;
+  if (!value_of("NumFrames", &field)) return fail(2, "header has no NumFrames");
+  if (!ParseInt(field, &num_frames) || num_frames < 0) return fail(3, "NumFrames '" + field + "' is not a count");
+  if (!value_of("NumMarkers", &field)) return fail(2, "header has no NumMarkers");
+  if (!ParseInt(field, &num_markers) || num_markers <= 0) {
+    return fail(3, "NumMarkers '" + field + "' is not a positive count");
+  }
+  std::string units = "mm";
+  if (!value_of("Units", &field)) return fail(2, "header has no Units");
+  units = field;
+  std::string canonical;
+  const double to_metres = UnitsToMetres(units, &canonical);
+  if (to_metres == 0) return fail(3, "unknown Units '" + units + "' (expected mm, cm or m)");
+  // Absurd counts: each marker needs at least 3 tab characters on every row and in the header.
+  if (static_cast<unsigned long long>(num_markers) > text.size() / 3 + 1) {
+    return fail(3, "absurd NumMarkers " + std::to_string(num_markers) + " for a " +
+                       std::to_string(text.size()) + "-byte file");
+  }
+  // Every data row holds at least 3 * NumMarkers + 1 tabs, so a NumFrames that cannot fit is a
+  // truncated file (and bounds the allocation below by the file size).
+  if (static_cast<unsigned long long>(num_frames) * (3 * static_cast<unsigned long long>(num_markers) + 1) >
+      text.size()) {
+    return fail(3, "truncated file: NumFrames " + std::to_string(num_frames) + " x NumMarkers " +
+                       std::to_string(num_markers) + " cannot fit in " + std::to_string(text.size()) + " bytes");
+  }
+
+  // Marker-name row: "Frame#", "Time", then names; empty fields are layout, not names.
+  std::vector<std::string> name_fields = SplitAndTrim(lines[3], '\t');
+  if (name_fields.size() < 2 || name_fields[0] != "Frame#") {
+    return fail(4, "expected the marker-name row starting with Frame#");
+  }
+  MarkerData out;
+  out.source = name;
+  out.source_units = canonical;
+  out.rate = rate;
+  for (size_t i = 2; i < name_fields.size(); ++i) {
+    if (!name_fields[i].empty()) out.names.push_back(name_fields[i]);
+  }
+  if (static_cast<long long>(out.names.size()) != num_markers) {
+    return fail(4, "NumMarkers is " + std::to_string(num_markers) + " but the name row has " +
+                       std::to_string(out.names.size()) + " names");
+  }
+  for (size_t i = 0; i < out.names.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (out.names[i] == out.names[j]) return fail(4, "duplicate marker name '" + out.names[i] + "'");
+    }
+  }
+  const size_t m = out.names.size();
+  const size_t expected_fields = 2 + 3 * m;
+
+  // Data rows follow the X1/Y1/Z1 row (line 5) and any blank lines.
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<uint8_t> visible;
+  positions.reserve(static_cast<size_t>(num_frames) * m);
+  visible.reserve(static_cast<size_t>(num_frames) * m);
+  long long rows = 0;
+  for (size_t l = 5; l < lines.size(); ++l) {
+    if (IsBlank(lines[l])) continue;
+    const size_t line_number = l + 1;
+    if (rows == num_frames) {
+      return fail(line_number, "more data rows than NumFrames " + std::to_string(num_frames));
+    }
+    const std::vector<std::string> fields = SplitAndTrim(lines[l], '\t');
+    if (fields.size() < expected_fields) {
+      return fail(line_number, "wrong column count: " + std::to_string(fields.size()) + " fields, expected " +
+                                   std::to_string(expected_fields) + " (Frame#, Time, 3 x " +
+                                   std::to_string(m) + " markers)");
+    }
+    for (size_t i = expected_fields; i < fields.size(); ++i) {
+      if (!fields[i].empty()) {
+        return fail(line_number, "wrong column count: " + std::to_string(fields.size()) +
+                                     " fields, expected " + std::to_string(expected_fields));
+      }
+    }
+    if (rows == 0) {
+      double t0 = 0;
+      if (ParseDouble(fields[1], &t0)) out.file_first_time = t0;
+    }
+    for (size_t k = 0; k < m; ++k) {
+      double xyz[3];
+      bool missing = false;
+      for (int a = 0; a < 3; ++a) {
+        const std::string& f = fields[2 + 3 * k + a];
+        if (f.empty() || IsNan(f)) {
+          missing = true;
+          xyz[a] = 0;
+        } else if (!ParseDouble(f, &xyz[a])) {
+          return fail(line_number, "marker " + out.names[k] + ": '" + f + "' is not a number (column " +
+                                       std::to_string(3 + 3 * k + a) + ")");
+        }
+      }
+      if (missing) {
+        positions.push_back(Eigen::Vector3d::Zero());
+        visible.push_back(0);
+      } else {
+        positions.push_back(Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) * to_metres);
+        visible.push_back(1);
+      }
+    }
+    ++rows;
+  }
+  if (rows < num_frames) {
+    return fail(lines.size(), "truncated file: NumFrames is " + std::to_string(num_frames) + " but there are " +
+                                  std::to_string(rows) + " data rows");
+  }
+  if (rows == 0) return fail(lines.size(), "no data rows");
+  out.positions = std::move(positions);
+  out.visible = std::move(visible);
+  *data = std::move(out);
+  return true;
+}
+
+bool ReadTrc(const std::string& path, MarkerData* data, std::string* error) {
+  std::string text;
+  if (!ReadFileBytes(path, &text, error)) return false;
+  return ParseTrc(text, path, data, error);
+}
+
+std::string FormatTrc(const MarkerData& data, const std::string& file_name) {
+  const int frames = data.num_frames();
+  const int m = data.num_markers();
+  std::string out;
+  out.reserve(static_cast<size_t>(frames) * m * 36 + 1024);
+  char buffer[64];
+  auto rate_text = [&](double r) {
+    std::snprintf(buffer, sizeof(buffer), "%.6f", r);
+    return std::string(buffer);
+  };
+  out += "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
+  out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
+  out += rate_text(data.rate) + "\t" + rate_text(data.rate) + "\t" + std::to_string(frames) + "\t" +
+         std::to_string(m) + "\tmm\t" + rate_text(data.rate) + "\t" +
+         std::to_string(1 + static_cast<long long>(std::llround(data.start_time * data.rate))) + "\t" +
+         std::to_string(frames) + "\n";
+  out += "Frame#\tTime";
+  for (const std::string& name : data.names) out += "\t" + name + "\t\t";
+  out += "\n\t";
+  for (int k = 1; k <= m; ++k) {
+    const std::string n = std::to_string(k);
+    out += "\tX" + n + "\tY" + n + "\tZ" + n;
+  }
+  out += "\n\n";
+  for (int f = 0; f < frames; ++f) {
+    std::snprintf(buffer, sizeof(buffer), "%d\t%.9g", f + 1, data.time(f));
+    out += buffer;
+    for (int k = 0; k < m; ++k) {
+      if (!data.is_visible(f, k)) {
+        out += "\tNaN\tNaN\tNaN";
+        continue;
+      }
+      const Eigen::Vector3d& p = data.position(f, k);
+      std::snprintf(buffer, sizeof(buffer), "\t%.6f\t%.6f\t%.6f", p.x() * 1e3, p.y() * 1e3, p.z() * 1e3);
+      out += buffer;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+bool WriteTrc(const std::string& path, const MarkerData& data, std::string* error) {
+  if (data.num_markers() == 0 || data.num_frames() == 0) {
+    *error = path + ": no marker data to write";
+    return false;
+  }
+  if (!(data.rate > 0) || !std::isfinite(data.rate)) {
+    *error = path + ": cannot write a TRC with frame rate " + std::to_string(data.rate);
+    return false;
+  }
+  return WriteFileAtomically(path, FormatTrc(data, FileName(path)), error);
+}
+
+}  // namespace wavefit::io
