@@ -35,24 +35,23 @@ Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& r) {
 }
 
 Eigen::Vector3d LogSO3(const Eigen::Matrix3d& R) {
+  // cos t from the trace, sin t from the skew part: atan2 is well conditioned for every t.
   const double cos_theta = std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0);
   const Eigen::Vector3d w(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));  // 2 sin(t) u
+  const double sin_theta = 0.5 * w.norm();
+  const double theta = std::atan2(sin_theta, cos_theta);
   if (cos_theta > 0.0) {
-    // theta < pi/2: asin of the skew part is well conditioned.
-    const double sin_theta = 0.5 * w.norm();
-    const double theta = std::asin(std::min(1.0, sin_theta));
     const double scale = theta < 1e-8 ? 0.5 * (1.0 + theta * theta / 6.0) : 0.5 * theta / sin_theta;
     return scale * w;
   }
-  const double theta = std::acos(cos_theta);
-  if (theta < M_PI - 1e-4) return 0.5 * theta / std::sin(theta) * w;
-  // Near pi: R = I + sin(t)[u]x + (1 - cos t)(u u^T - I), so u u^T = (R + R^T)/2 - cos(t) I over
-  // (1 - cos t). Take the best-conditioned column, then fix the sign from the skew part.
-  const Eigen::Matrix3d S = 0.5 * (R + R.transpose()) - cos_theta * Eigen::Matrix3d::Identity();
+  // t >= pi/2: the skew part vanishes as t -> pi, so take the axis from the symmetric part,
+  // u u^T = ((R + R^T)/2 - cos(t) I) / (1 - cos t), best-conditioned column, sign from the skew
+  // part.
+  const Eigen::Matrix3d S = (0.5 * (R + R.transpose()) - cos_theta * Eigen::Matrix3d::Identity()) /
+                            (1.0 - cos_theta);
   int k = 0;
   S.diagonal().maxCoeff(&k);
-  Eigen::Vector3d u = S.col(k) / std::sqrt(std::max(S(k, k), 1e-300));
-  u.normalize();
+  Eigen::Vector3d u = S.col(k).normalized();
   if (u.dot(w) < 0.0) u = -u;
   return theta * u;
 }
