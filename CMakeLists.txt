@@ -30,6 +30,7 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(gflags REQUIRED)
 find_package(glog REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 if(WAVEFIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -17,6 +17,8 @@ struct Command {
   std::vector<std::string> shared_flags;
   /// Runs after flags are parsed; `args` are the positional arguments. Returns the exit status.
   int (*run)(const std::vector<std::string>& args) = nullptr;
+  /// Optional: runs before flags are parsed, e.g. to register flags of residual plug-ins.
+  void (*prepare)() = nullptr;
 };
 
 /// Adds a command to the registry; returns true so it can initialise a static.

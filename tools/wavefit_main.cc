@@ -65,6 +65,9 @@ void PrintCommandHelp(const Command& command) {
 
 int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
+  for (const Command& command : RegisteredCommands()) {
+    if (command.prepare != nullptr) command.prepare();
+  }
   if (argc < 2 || std::strcmp(argv[1], "help") == 0 || std::strcmp(argv[1], "--help") == 0 ||
       std::strcmp(argv[1], "-h") == 0) {
     if (argc >= 3 && std::strcmp(argv[1], "help") == 0) {

@@ -1,0 +1,114 @@
+#pragma once
+
+#include <ceres/solver.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/observations.h"
+#include "core/trajectory.h"
+#include "kinematics/model.h"
+#include "residuals/residual_term.h"
+
+namespace wavefit::core {
+
+/// How the trajectory is recovered.
+enum class Method {
+  kWavelet,     ///< The paper's method: coarse B-splines plus adaptively chosen wavelets (§3.3).
+  kBSpline,     ///< A fixed B-spline basis at one level (the paper's green curve, Fig. 5).
+  kSequential,  ///< Per-frame IK of eq. (2), warm-started, then interpolated (the baseline).
+};
+bool ParseMethod(const std::string& text, Method* method);
+std::string MethodName(Method method);
+
+struct FitOptions {
+  FitOptions();
+
+  Method method = Method::kWavelet;
+  int degree = 3;            ///< B-spline degree m of the basis (1..5).
+  int coarse_level = 3;      ///< L: V^L(m) holds the coarse B-splines (11 cubic at L = 3).
+  int max_level = 8;         ///< K: wavelets of levels L <= j < K may be added (span V^K).
+  int bspline_level = 5;     ///< Level of the fixed basis for Method::kBSpline.
+  /// Smoothness weight in physical time: the prior is lambda/2 * rate * int |d^m q/dt^m|^2 dt,
+  /// i.e. per frame, so one value smooths clips of any length and rate alike.
+  double lambda = 1e-9;
+  int smooth_order = 3;      ///< m of eq. (4): 2 (acceleration) or 3 (jerk).
+  /// Wavelets whose scaled coefficients are all below this (rad or m) are removed.
+  double coefficient_threshold = 1e-3;
+  /// Per-frame marker RMS above which wavelets are added; <= 0: derived from the data's noise.
+  double tolerance_mm = 0;
+  /// An interval refined in the last round whose error fell by less than this fraction is not
+  /// refined again: the remaining error is model error, not missing resolution (paper §4).
+  double min_improvement = 0.1;
+  int max_rounds = 12;
+  std::string robust_loss = "none";  ///< none | huber | cauchy, on each marker residual.
+  double robust_scale_mm = 20;
+  int num_threads = 1;
+  /// Ceres settings of every solve (trust region, linear solver, tolerances, iterations).
+  ceres::Solver::Options solver;
+  /// Extra residual plug-ins (joint soft limits, ...), added in every round.
+  std::vector<std::shared_ptr<const residuals::ResidualTerm>> terms;
+  /// Called after every round of the adaptive loop (and the single solve of kBSpline).
+  std::function<void(const struct RoundSummary&)> on_round;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct RoundSummary {
+  int round = 0;
+  /// Active functions per level: [0] the coarse B-splines, [1 + j - L] wavelets of level j.
+  std::vector<int> functions_per_level;
+  int num_functions = 0;
+  int added = 0;    ///< Wavelets added before this round's solve.
+  int removed = 0;  ///< Wavelets removed before this round's solve.
+  double cost = 0;  ///< Ceres' final cost (1/2 sum of squares, incl. the prior).
+  double marker_rms_m = 0;
+  double seconds = 0;
+  int iterations = 0;
+  std::string termination;
+};
+
+struct FitResult {
+  Trajectory trajectory;
+  std::vector<RoundSummary> rounds;
+  int iterations = 0;          ///< Ceres iterations over all solves.
+  double solver_seconds = 0;   ///< Time inside Ceres.
+  double total_seconds = 0;
+  std::string termination;     ///< Of the last solve.
+  double final_cost = 0;
+  double tolerance_m = 0;      ///< The tolerance the adaptive loop used.
+  /// Sequential: frames where some DOF had no visible marker depending on it (filled by cubic
+  /// interpolation of the recovered coordinates).
+  std::vector<int> underdetermined_frames;
+};
+
+/// Recovers q(t) from the observations (paper eq. 5). Never aborts on non-convergence: the
+/// summary says how each solve ended. @returns false with a one-line error only for input that
+/// cannot be fitted (no frame with a body of 3 visible markers, invalid options).
+bool FitTrajectory(const kinematics::Model& model,
+                   const Observations& observations,
+                   const FitOptions& options,
+                   FitResult* result,
+                   std::string* error);
+
+/// How well a trajectory reproduces the observations.
+struct FitErrors {
+  double marker_rms_m = 0;               ///< Over all visible observations.
+  double max_error_m = 0;
+  std::vector<double> per_frame_rms_m;   ///< Marker RMS of each frame (0 without observations).
+  /// The paper's Fig. 6 metric: sqrt of criterion (2) at the frame / visible markers.
+  std::vector<double> per_frame_error_m;
+  std::vector<double> per_marker_rms_m;  ///< By model marker (NaN when never visible).
+  int observations = 0;
+};
+FitErrors ComputeFitErrors(const kinematics::Model& model,
+                           const Observations& observations,
+                           const Trajectory& trajectory);
+
+/// Marker noise estimate from second differences of the measured paths (robust, metres per
+/// coordinate), used to derive the default tolerance.
+double EstimateMarkerNoise(const Observations& observations);
+
+}  // namespace wavefit::core

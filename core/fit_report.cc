@@ -1,0 +1,150 @@
+#include "core/fit_report.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/io/atomic_file.h"
+#include "core/io/trc.h"
+#include "kinematics/forward_kinematics.h"
+
+namespace wavefit::core {
+
+std::vector<double> OutputTimes(const Observations& observations, double output_rate) {
+  if (!(output_rate > 0)) return observations.times;
+  std::vector<double> times;
+  const double t0 = observations.start_time(), t1 = t0 + observations.duration();
+  const long long n = static_cast<long long>(std::floor((t1 - t0) * output_rate + 1e-9)) + 1;
+  times.reserve(n);
+  for (long long i = 0; i < n; ++i) times.push_back(t0 + i / output_rate);
+  return times;
+}
+
+double RmsJerk(const Trajectory& trajectory, double rate) {
+  const double h = 1.0 / rate;
+  std::vector<double> times;
+  for (double t = trajectory.start_time() + h; t < trajectory.start_time() + trajectory.duration() - h; t += h) {
+    times.push_back(t);
+  }
+  if (times.empty() || trajectory.num_dofs() <= 6) return 0;
+  std::vector<double> before(times), after(times);
+  for (size_t i = 0; i < times.size(); ++i) {
+    before[i] -= 0.5 * h;
+    after[i] += 0.5 * h;
+  }
+  const Eigen::MatrixXd jerk =
+      (trajectory.Evaluate(after, 2) - trajectory.Evaluate(before, 2)) / h;
+  const auto joints = jerk.rightCols(trajectory.num_dofs() - 6);
+  return std::sqrt(joints.squaredNorm() / joints.size());
+}
+
+namespace {
+
+nlohmann::json NumberOrNull(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+bool WriteFitOutputs(const kinematics::Model& model,
+                     const Observations& observations,
+                     const io::MarkerData& data,
+                     const FitOptions& options,
+                     const FitResult& result,
+                     const FitOutputOptions& output,
+                     std::string* error) {
+  if (!io::MakeDirectories(output.directory, error)) return false;
+  const std::string dir = output.directory + "/";
+  const Trajectory& trajectory = result.trajectory;
+  const std::vector<double> times = OutputTimes(observations, output.output_rate);
+  const char* kNames[] = {"trajectory.csv", "trajectory_vel.csv", "trajectory_acc.csv"};
+  for (int derivative = 0; derivative <= 2; ++derivative) {
+    if (!WriteTrajectoryCsv(dir + kNames[derivative], model.dof_names(), times,
+                            trajectory.Evaluate(times, derivative), error)) {
+      return false;
+    }
+  }
+  if (!trajectory.WriteJson(dir + "coefficients.json", error)) return false;
+
+  // The model's markers along the fitted trajectory, on the frame times.
+  const FitErrors errors = ComputeFitErrors(model, observations, trajectory);
+  io::MarkerData fitted;
+  fitted.source = dir + "markers_fit.trc";
+  fitted.source_units = "m";
+  fitted.rate = observations.rate;
+  fitted.start_time = observations.start_time();
+  for (const auto& marker : model.markers()) fitted.names.push_back(marker.name);
+  const Eigen::MatrixXd q = trajectory.Evaluate(observations.times, 0);
+  kinematics::ModelData model_data(model);
+  for (int k = 0; k < observations.num_frames(); ++k) {
+    kinematics::ForwardKinematics(model, q.row(k).transpose(), &model_data);
+    for (size_t j = 0; j < model.markers().size(); ++j) {
+      fitted.positions.push_back(model_data.p_WM[j]);
+      fitted.visible.push_back(1);
+    }
+  }
+  if (!io::WriteTrc(dir + "markers_fit.trc", fitted, error)) return false;
+
+  nlohmann::json report;
+  report["method"] = MethodName(options.method);
+  report["markers_file"] = output.markers_path;
+  report["model_file"] = output.model_path;
+  report["markerset_file"] = output.markerset_path;
+  report["frames"] = observations.num_frames();
+  report["frame_rate_hz"] = observations.rate;
+  report["start_time_s"] = observations.start_time();
+  report["duration_s"] = observations.duration();
+  report["dofs"] = model.num_dofs();
+  report["model_markers"] = model.markers().size();
+  report["observations"] = errors.observations;
+  const double possible = static_cast<double>(observations.num_frames()) * model.markers().size();
+  report["missing_fraction"] = possible > 0 ? 1.0 - errors.observations / possible : 0.0;
+  report["marker_rms_m"] = errors.marker_rms_m;
+  report["max_error_m"] = errors.max_error_m;
+  report["per_frame_error_m"] = errors.per_frame_error_m;
+  report["per_frame_rms_m"] = errors.per_frame_rms_m;
+  nlohmann::json per_marker = nlohmann::json::object();
+  for (size_t j = 0; j < model.markers().size(); ++j) {
+    per_marker[model.markers()[j].name] = NumberOrNull(errors.per_marker_rms_m[j]);
+  }
+  report["per_marker_rms_m"] = per_marker;
+  report["rms_jerk_rad_s3"] = RmsJerk(trajectory, observations.rate);
+  report["tolerance_m"] = result.tolerance_m;
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const RoundSummary& round : result.rounds) {
+    rounds.push_back({{"round", round.round},
+                      {"functions_per_level", round.functions_per_level},
+                      {"functions", round.num_functions},
+                      {"added", round.added},
+                      {"removed", round.removed},
+                      {"cost", round.cost},
+                      {"marker_rms_m", round.marker_rms_m},
+                      {"iterations", round.iterations},
+                      {"termination", round.termination},
+                      {"seconds", round.seconds}});
+  }
+  report["rounds"] = rounds;
+  report["iterations"] = result.iterations;
+  report["termination"] = result.termination;
+  report["final_cost"] = result.final_cost;
+  report["solver_seconds"] = result.solver_seconds;
+  report["total_seconds"] = result.total_seconds;
+  report["underdetermined_frames"] = result.underdetermined_frames;
+  report["options"] = {{"degree", options.degree},
+                       {"coarse_level", options.coarse_level},
+                       {"max_level", options.max_level},
+                       {"level", options.bspline_level},
+                       {"lambda", options.lambda},
+                       {"smooth_order", options.smooth_order},
+                       {"coefficient_threshold", options.coefficient_threshold},
+                       {"robust_loss", options.robust_loss},
+                       {"trust_region", ceres::TrustRegionStrategyTypeToString(options.solver.trust_region_strategy_type)},
+                       {"dogleg", ceres::DoglegTypeToString(options.solver.dogleg_type)},
+                       {"linear_solver", ceres::LinearSolverTypeToString(options.solver.linear_solver_type)},
+                       {"sparse_backend", ceres::SparseLinearAlgebraLibraryTypeToString(options.solver.sparse_linear_algebra_library_type)},
+                       {"function_tolerance", options.solver.function_tolerance},
+                       {"num_threads", options.num_threads}};
+  (void)data;
+  return io::WriteFileAtomically(dir + "report.json", report.dump(1) + "\n", error);
+}
+
+}  // namespace wavefit::core

@@ -1,0 +1,39 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/fit.h"
+#include "core/io/marker_data.h"
+
+namespace wavefit::core {
+
+/// What `wavefit fit` writes into its output directory, each file atomically:
+/// trajectory.csv, trajectory_vel.csv, trajectory_acc.csv (on the frame times, or at
+/// `output_rate` Hz when > 0), coefficients.json, report.json and markers_fit.trc.
+struct FitOutputOptions {
+  std::string directory;
+  double output_rate = 0;  ///< Hz; 0: the marker frames.
+  std::string markers_path;
+  std::string model_path;
+  std::string markerset_path;
+};
+
+/// Times of the output grid: the frame times, or start, start + 1/rate, ... up to the end.
+std::vector<double> OutputTimes(const Observations& observations, double output_rate);
+
+/// RMS over time of the third derivative of the joint coordinates (DOFs 6...), rad/s^3, from
+/// central differences of the analytic acceleration at `rate` Hz: the smoothness measure of
+/// the comparison tables.
+double RmsJerk(const Trajectory& trajectory, double rate);
+
+/// Writes every output file of a fit. @returns false with a one-line error naming the file.
+bool WriteFitOutputs(const kinematics::Model& model,
+                     const Observations& observations,
+                     const io::MarkerData& data,
+                     const FitOptions& options,
+                     const FitResult& result,
+                     const FitOutputOptions& output,
+                     std::string* error);
+
+}  // namespace wavefit::core

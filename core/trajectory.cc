@@ -1,0 +1,281 @@
+#include "core/trajectory.h"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/io/atomic_file.h"
+#include "core/io/csv.h"
+
+namespace wavefit::core {
+
+namespace {
+
+// Natural cubic spline moments M_i = q''(t_i) per column (Thomas algorithm).
+Eigen::MatrixXd NaturalSplineMoments(const std::vector<double>& t, const Eigen::MatrixXd& y) {
+  const int n = static_cast<int>(t.size());
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, y.cols());
+  if (n < 3) return m;
+  std::vector<double> diag(n, 1.0), upper(n, 0.0), lower(n, 0.0);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, y.cols());
+  for (int i = 1; i < n - 1; ++i) {
+    const double h0 = t[i] - t[i - 1], h1 = t[i + 1] - t[i];
+    lower[i] = h0 / 6;
+    diag[i] = (h0 + h1) / 3;
+    upper[i] = h1 / 6;
+    rhs.row(i) = (y.row(i + 1) - y.row(i)) / h1 - (y.row(i) - y.row(i - 1)) / h0;
+  }
+  for (int i = 1; i < n; ++i) {
+    const double w = lower[i] / diag[i - 1];
+    diag[i] -= w * upper[i - 1];
+    rhs.row(i) -= w * rhs.row(i - 1);
+  }
+  m.row(n - 1) = rhs.row(n - 1) / diag[n - 1];
+  for (int i = n - 2; i >= 0; --i) m.row(i) = (rhs.row(i) - upper[i] * m.row(i + 1)) / diag[i];
+  return m;
+}
+
+}  // namespace
+
+Trajectory Trajectory::FromBasis(const basis::MultiresolutionBasis& basis,
+                                 const Eigen::MatrixXd& coefficients,
+                                 std::vector<std::string> dof_names,
+                                 double start_time,
+                                 double duration) {
+  CHECK_EQ(coefficients.rows(), basis.num_active());
+  CHECK_EQ(coefficients.cols(), static_cast<int>(dof_names.size()));
+  CHECK_GT(duration, 0.0);
+  Trajectory trajectory;
+  trajectory.kind_ = Kind::kBasis;
+  trajectory.basis_ = std::make_shared<basis::MultiresolutionBasis>(basis);
+  trajectory.coefficients_ = coefficients;
+  trajectory.dof_names_ = std::move(dof_names);
+  trajectory.start_time_ = start_time;
+  trajectory.duration_ = duration;
+  return trajectory;
+}
+
+Trajectory Trajectory::FromSamples(std::vector<double> times,
+                                   const Eigen::MatrixXd& samples,
+                                   std::vector<std::string> dof_names) {
+  CHECK_GE(times.size(), 2u);
+  CHECK_EQ(samples.rows(), static_cast<int>(times.size()));
+  CHECK_EQ(samples.cols(), static_cast<int>(dof_names.size()));
+  Trajectory trajectory;
+  trajectory.kind_ = Kind::kSamples;
+  trajectory.times_ = std::move(times);
+  trajectory.samples_ = samples;
+  trajectory.second_derivatives_ = NaturalSplineMoments(trajectory.times_, samples);
+  trajectory.dof_names_ = std::move(dof_names);
+  trajectory.start_time_ = trajectory.times_.front();
+  trajectory.duration_ = trajectory.times_.back() - trajectory.times_.front();
+  return trajectory;
+}
+
+Eigen::MatrixXd Trajectory::Evaluate(const std::vector<double>& times, int derivative) const {
+  CHECK(derivative >= 0 && derivative <= 2) << "derivative " << derivative;
+  Eigen::MatrixXd values(times.size(), num_dofs());
+  if (kind_ == Kind::kBasis) {
+    std::vector<int> functions;
+    std::vector<double> phi;
+    const double scale = std::pow(1.0 / duration_, derivative);
+    for (size_t i = 0; i < times.size(); ++i) {
+      const double s = std::clamp((times[i] - start_time_) / duration_, 0.0, 1.0);
+      basis_->EvaluateNonzero(s, derivative, &functions, &phi);
+      Eigen::RowVectorXd q = Eigen::RowVectorXd::Zero(num_dofs());
+      for (size_t a = 0; a < functions.size(); ++a) q += phi[a] * coefficients_.row(functions[a]);
+      values.row(i) = scale * q;
+    }
+    return values;
+  }
+  const int n = static_cast<int>(times_.size());
+  for (size_t i = 0; i < times.size(); ++i) {
+    const double t = std::clamp(times[i], times_.front(), times_.back());
+    const int k = std::clamp(
+        static_cast<int>(std::upper_bound(times_.begin(), times_.end(), t) - times_.begin()) - 1, 0, n - 2);
+    const double h = times_[k + 1] - times_[k];
+    const double a = (times_[k + 1] - t) / h, b = (t - times_[k]) / h;
+    const auto& y0 = samples_.row(k);
+    const auto& y1 = samples_.row(k + 1);
+    const auto& m0 = second_derivatives_.row(k);
+    const auto& m1 = second_derivatives_.row(k + 1);
+    if (derivative == 0) {
+      values.row(i) = a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6);
+    } else if (derivative == 1) {
+      values.row(i) = (y1 - y0) / h + ((3 * b * b - 1) * m1 - (3 * a * a - 1) * m0) * (h / 6);
+    } else {
+      values.row(i) = a * m0 + b * m1;
+    }
+  }
+  return values;
+}
+
+bool Trajectory::WriteJson(const std::string& path, std::string* error) const {
+  nlohmann::json json;
+  json["format"] = "wavefit-trajectory-1";
+  json["dof_names"] = dof_names_;
+  json["start_time_s"] = start_time_;
+  json["duration_s"] = duration_;
+  json["units"] = "radians, metres, seconds; base_r* is a rotation vector";
+  if (kind_ == Kind::kBasis) {
+    json["representation"] = "multiresolution";
+    json["time_normalisation"] = "s = (t - start_time_s) / duration_s";
+    json["degree"] = basis_->degree();
+    json["coarse_level"] = basis_->coarse_level();
+    json["max_level"] = basis_->max_level();
+    json["wavelet_scaling"] = "2^(coarse_level - level)";
+    nlohmann::json functions = nlohmann::json::array();
+    for (int a = 0; a < basis_->num_active(); ++a) {
+      const auto& id = basis_->active()[a];
+      std::vector<double> row(num_dofs());
+      for (int d = 0; d < num_dofs(); ++d) row[d] = coefficients_(a, d);
+      functions.push_back({{"type", id.is_wavelet ? "wavelet" : "bspline"},
+                           {"level", id.level},
+                           {"index", id.index},
+                           {"coefficients", row}});
+    }
+    json["functions"] = functions;
+  } else {
+    json["representation"] = "natural_cubic_spline";
+    json["times_s"] = times_;
+    nlohmann::json rows = nlohmann::json::array();
+    for (int i = 0; i < samples_.rows(); ++i) {
+      std::vector<double> row(num_dofs());
+      for (int d = 0; d < num_dofs(); ++d) row[d] = samples_(i, d);
+      rows.push_back(row);
+    }
+    json["samples"] = rows;
+  }
+  return io::WriteFileAtomically(path, json.dump(1) + "\n", error);
+}
+
+bool Trajectory::ReadJson(const std::string& path, Trajectory* trajectory, std::string* error) {
+  std::ifstream in(path);
+  if (!in) {
+    *error = path + ": cannot open file";
+    return false;
+  }
+  try {
+    const nlohmann::json json = nlohmann::json::parse(in);
+    if (json.value("format", "") != "wavefit-trajectory-1") {
+      *error = path + ": not a wavefit coefficients file (format field)";
+      return false;
+    }
+    auto names = json.at("dof_names").get<std::vector<std::string>>();
+    if (json.at("representation") == "multiresolution") {
+      const int degree = json.at("degree"), coarse = json.at("coarse_level"), max = json.at("max_level");
+      if (degree < 1 || degree > 5 || coarse < 0 || max < coarse || max > 14) {
+        *error = path + ": degree or levels out of range";
+        return false;
+      }
+      basis::MultiresolutionBasis basis(degree, coarse, max);
+      const auto& functions = json.at("functions");
+      std::vector<std::vector<double>> rows;
+      for (const auto& f : functions) {
+        if (f.at("type") == "wavelet" && !basis.AddWavelet(f.at("level"), f.at("index"))) {
+          *error = path + ": invalid or repeated wavelet in the active set";
+          return false;
+        }
+      }
+      if (basis.num_active() != static_cast<int>(functions.size())) {
+        *error = path + ": active set does not match the coarse level";
+        return false;
+      }
+      Eigen::MatrixXd coefficients(basis.num_active(), names.size());
+      for (const auto& f : functions) {
+        const int row = f.at("type") == "wavelet" ? basis.ActiveIndex(f.at("level"), f.at("index"))
+                                                   : static_cast<int>(f.at("index"));
+        const auto c = f.at("coefficients").get<std::vector<double>>();
+        if (c.size() != names.size() || row < 0 || row >= basis.num_active()) {
+          *error = path + ": coefficient row has the wrong size";
+          return false;
+        }
+        for (size_t d = 0; d < c.size(); ++d) coefficients(row, d) = c[d];
+      }
+      const double duration = json.at("duration_s");
+      if (!(duration > 0)) {
+        *error = path + ": duration_s must be positive";
+        return false;
+      }
+      *trajectory = FromBasis(basis, coefficients, names, json.at("start_time_s"), duration);
+      return true;
+    }
+    auto times = json.at("times_s").get<std::vector<double>>();
+    const auto& rows = json.at("samples");
+    if (times.size() < 2 || rows.size() != times.size()) {
+      *error = path + ": samples and times_s differ in length";
+      return false;
+    }
+    Eigen::MatrixXd samples(times.size(), names.size());
+    for (size_t i = 0; i < times.size(); ++i) {
+      const auto row = rows[i].get<std::vector<double>>();
+      if (row.size() != names.size() || (i > 0 && !(times[i] > times[i - 1]))) {
+        *error = path + ": bad sample row " + std::to_string(i);
+        return false;
+      }
+      for (size_t d = 0; d < row.size(); ++d) samples(i, d) = row[d];
+    }
+    *trajectory = FromSamples(times, samples, names);
+    return true;
+  } catch (const std::exception& e) {
+    *error = path + ": invalid JSON: " + e.what();
+    return false;
+  }
+}
+
+bool WriteTrajectoryCsv(const std::string& path,
+                        const std::vector<std::string>& names,
+                        const std::vector<double>& times,
+                        const Eigen::MatrixXd& values,
+                        std::string* error) {
+  CHECK_EQ(values.rows(), static_cast<int>(times.size()));
+  CHECK_EQ(values.cols(), static_cast<int>(names.size()));
+  std::string text = "time";
+  for (const auto& name : names) text += "," + name;
+  text += "\n";
+  char buffer[64];
+  for (size_t i = 0; i < times.size(); ++i) {
+    std::snprintf(buffer, sizeof(buffer), "%.9g", times[i]);
+    text += buffer;
+    for (int d = 0; d < values.cols(); ++d) {
+      std::snprintf(buffer, sizeof(buffer), ",%.9g", values(i, d));
+      text += buffer;
+    }
+    text += "\n";
+  }
+  return io::WriteFileAtomically(path, text, error);
+}
+
+bool ReadTrajectoryCsv(const std::string& path,
+                       std::vector<std::string>* names,
+                       std::vector<double>* times,
+                       Eigen::MatrixXd* values,
+                       std::string* error) {
+  io::CsvTable table;
+  if (!io::ReadCsv(path, &table, error)) return false;
+  if (table.header.empty() || table.header[0] != "time") {
+    *error = path + ": first column must be 'time'";
+    return false;
+  }
+  names->assign(table.header.begin() + 1, table.header.end());
+  times->clear();
+  values->resize(table.rows.size(), names->size());
+  for (size_t r = 0; r < table.rows.size(); ++r) {
+    for (size_t c = 0; c < table.header.size(); ++c) {
+      double v;
+      if (!io::ParseDouble(table.rows[r][c], &v)) {
+        *error = table.ErrorAt(r, "bad number in column '" + table.header[c] + "': '" + table.rows[r][c] + "'");
+        return false;
+      }
+      if (c == 0) times->push_back(v);
+      else (*values)(r, c - 1) = v;
+    }
+  }
+  return true;
+}
+
+}  // namespace wavefit::core

@@ -1,0 +1,215 @@
+// wavefit fit: recover a robot/performer joint trajectory from a marker capture.
+
+#include <ceres/types.h>
+#include <gflags/gflags.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <cstring>
+#include <map>
+
+#include "core/fit.h"
+#include "core/fit_report.h"
+#include "core/io/marker_data.h"
+#include "core/io/marker_matching.h"
+#include "kinematics/marker_set.h"
+#include "kinematics/scaling.h"
+#include "kinematics/urdf_loader.h"
+#include "residuals/residual_term.h"
+#include "tools/command.h"
+#include "tools/flags.h"
+
+DEFINE_string(method, "wavelet", "wavelet (adaptive B-spline wavelets, the paper's method) | bspline (fixed B-splines at --level) | sequential (per-frame IK baseline).");
+DEFINE_int32(degree, 3, "Degree of the B-splines (1..5).");
+DEFINE_int32(coarse_level, 3, "Coarse level L: V^L holds 2^L + degree B-splines (11 cubic at L = 3).");
+DEFINE_int32(max_level, 8, "Wavelets of levels coarse_level <= j < max_level may be added.");
+DEFINE_int32(level, 5, "Level of the fixed basis for --method=bspline.");
+DEFINE_double(lambda, 1e-9, "Smoothness weight: lambda/2 * rate * integral of |d^m q/dt^m|^2 dt (physical time, per frame).");
+DEFINE_int32(smooth_order, 3, "Order m of the smoothness prior: 2 (acceleration) or 3 (jerk).");
+DEFINE_double(coefficient_threshold, 1e-3, "Remove wavelets whose scaled coefficients are all below this (rad or m).");
+DEFINE_double(tolerance_mm, 0, "Add wavelets where a frame's marker RMS exceeds this; 0: derived from the data's noise.");
+DEFINE_double(min_improvement, 0.1, "Stop refining an interval whose error fell by less than this fraction in a round.");
+DEFINE_int32(max_rounds, 12, "Maximum rounds of the adaptive loop.");
+DEFINE_string(trust_region, "levenberg_marquardt", "levenberg_marquardt | dogleg.");
+DEFINE_string(dogleg, "traditional", "traditional | subspace (with --trust_region=dogleg).");
+DEFINE_string(linear_solver, "sparse_normal_cholesky", "sparse_normal_cholesky | dense_qr | dense_normal_cholesky | cgnr | iterative_schur | sparse_schur.");
+DEFINE_string(sparse_backend, "suite_sparse", "suite_sparse | eigen_sparse | cx_sparse.");
+DEFINE_int32(max_iterations, 50, "Maximum Ceres iterations per solve.");
+DEFINE_double(function_tolerance, 1e-5, "Ceres function tolerance.");
+DEFINE_double(gradient_tolerance, 1e-10, "Ceres gradient tolerance.");
+DEFINE_double(parameter_tolerance, 1e-8, "Ceres parameter tolerance.");
+DEFINE_int32(num_threads, 1, "Threads for the kinematics and Ceres.");
+DEFINE_string(robust_loss, "none", "none | huber | cauchy, on each marker residual.");
+DEFINE_double(robust_scale_mm, 20, "Scale of the robust loss, mm.");
+DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
+
+namespace wavefit::tools {
+namespace {
+
+std::string Upper(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::toupper(c); });
+  return text;
+}
+
+// Flags of the residual plug-ins, made at start-up from their registrations.
+void RegisterTermFlags() {
+  for (const auto& term : residuals::RegisteredResidualTerms()) {
+    for (const auto& option : term.options) {
+      auto* current = new std::string(option.default_value);
+      auto* defaults = new std::string(option.default_value);
+      new gflags::FlagRegisterer(strdup(option.name.c_str()), strdup(option.help.c_str()),
+                                 __FILE__, current, defaults);
+    }
+  }
+}
+
+bool OptionsFromFlags(core::FitOptions* options, std::string* error) {
+  if (!core::ParseMethod(FLAGS_method, &options->method)) {
+    *error = "--method must be wavelet, bspline or sequential, got '" + FLAGS_method + "'";
+    return false;
+  }
+  options->degree = FLAGS_degree;
+  options->coarse_level = FLAGS_coarse_level;
+  options->max_level = FLAGS_max_level;
+  options->bspline_level = FLAGS_level;
+  options->lambda = FLAGS_lambda;
+  options->smooth_order = FLAGS_smooth_order;
+  options->coefficient_threshold = FLAGS_coefficient_threshold;
+  options->tolerance_mm = FLAGS_tolerance_mm;
+  options->min_improvement = FLAGS_min_improvement;
+  options->max_rounds = FLAGS_max_rounds;
+  options->robust_loss = FLAGS_robust_loss;
+  options->robust_scale_mm = FLAGS_robust_scale_mm;
+  options->num_threads = FLAGS_num_threads;
+  ceres::Solver::Options& solver = options->solver;
+  if (!ceres::StringToTrustRegionStrategyType(Upper(FLAGS_trust_region), &solver.trust_region_strategy_type)) {
+    *error = "--trust_region must be levenberg_marquardt or dogleg, got '" + FLAGS_trust_region + "'";
+    return false;
+  }
+  if (!ceres::StringToDoglegType(Upper(FLAGS_dogleg) + "_DOGLEG", &solver.dogleg_type)) {
+    *error = "--dogleg must be traditional or subspace, got '" + FLAGS_dogleg + "'";
+    return false;
+  }
+  const std::string linear = Upper(FLAGS_linear_solver);
+  if (linear == "DENSE_SCHUR" || !ceres::StringToLinearSolverType(linear, &solver.linear_solver_type)) {
+    *error = "--linear_solver must be sparse_normal_cholesky, dense_qr, dense_normal_cholesky, cgnr, "
+             "iterative_schur or sparse_schur, got '" + FLAGS_linear_solver + "'";
+    return false;
+  }
+  if (!ceres::StringToSparseLinearAlgebraLibraryType(Upper(FLAGS_sparse_backend),
+                                                    &solver.sparse_linear_algebra_library_type) ||
+      FLAGS_sparse_backend == "no_sparse") {
+    *error = "--sparse_backend must be suite_sparse, eigen_sparse or cx_sparse, got '" + FLAGS_sparse_backend + "'";
+    return false;
+  }
+  if (FLAGS_max_iterations < 1) {
+    *error = "--max_iterations must be >= 1";
+    return false;
+  }
+  solver.max_num_iterations = FLAGS_max_iterations;
+  solver.function_tolerance = FLAGS_function_tolerance;
+  solver.gradient_tolerance = FLAGS_gradient_tolerance;
+  solver.parameter_tolerance = FLAGS_parameter_tolerance;
+  if (!(FLAGS_rate >= 0) || FLAGS_rate > 1e5) {
+    *error = "--rate must be between 0 and 100000 Hz";
+    return false;
+  }
+  for (const auto& term : residuals::RegisteredResidualTerms()) {
+    residuals::OptionValues values;
+    for (const auto& option : term.options) {
+      std::string value;
+      gflags::GetCommandLineOption(option.name.c_str(), &value);
+      values[option.name] = value;
+    }
+    std::string term_error;
+    auto created = term.create(values, &term_error);
+    if (!term_error.empty()) {
+      *error = term_error;
+      return false;
+    }
+    if (created) options->terms.push_back(std::move(created));
+  }
+  return options->IsValid(error);
+}
+
+int RunFit(const std::vector<std::string>& args) {
+  const std::string kName = "fit";
+  if (!args.empty()) return Fail(kName, "unexpected argument '" + args[0] + "'");
+  if (FLAGS_markers.empty()) return Fail(kName, "--markers=FILE.c3d|FILE.trc is required");
+  if (FLAGS_model.empty()) return Fail(kName, "--model=FILE.urdf is required");
+  if (FLAGS_markerset.empty()) return Fail(kName, "--markerset=FILE.csv is required");
+  if (FLAGS_out.empty()) return Fail(kName, "--out=DIR is required");
+  std::string error;
+  core::FitOptions options;
+  if (!OptionsFromFlags(&options, &error)) return Fail(kName, error);
+
+  kinematics::Model model;
+  if (!kinematics::LoadUrdf(FLAGS_model, &model, &error)) return Fail(kName, error);
+  if (!kinematics::LoadMarkerSet(FLAGS_markerset, &model, &error)) return Fail(kName, error);
+  if (!kinematics::ApplyScales(FLAGS_scale, FLAGS_link_scales, &model, &error)) return Fail(kName, error);
+
+  io::MarkerData data;
+  if (!io::ReadMarkers(FLAGS_markers, &data, &error)) return Fail(kName, error);
+  if (!io::SelectTimeWindow(FLAGS_start, FLAGS_end, &data, &error)) return Fail(kName, error);
+  std::map<std::string, std::string> rename;
+  if (!FLAGS_marker_map.empty() && !io::ReadMarkerMap(FLAGS_marker_map, &rename, &error)) {
+    return Fail(kName, error);
+  }
+  std::vector<std::string> names;
+  for (const auto& marker : model.markers()) names.push_back(marker.name);
+  io::MarkerMatch match;
+  if (!io::MatchMarkers(data, names, rename, &match, &error)) return Fail(kName, error);
+  if (!match.unmatched_labels.empty()) {
+    std::string list;
+    for (const auto& label : match.unmatched_labels) list += (list.empty() ? "" : ", ") + label;
+    std::fprintf(stderr, "wavefit fit: %zu file markers not in the marker set (ignored): %s\n",
+                 match.unmatched_labels.size(), list.c_str());
+  }
+  for (const auto& missing : match.missing_markers) {
+    std::fprintf(stderr, "wavefit fit: warning: marker set marker %s is not in %s\n", missing.c_str(),
+                 FLAGS_markers.c_str());
+  }
+  core::Observations observations;
+  if (!core::MakeObservations(model, data, match, &observations, &error)) return Fail(kName, error);
+
+  options.on_round = [](const core::RoundSummary& round) {
+    std::string levels;
+    for (int count : round.functions_per_level) levels += (levels.empty() ? "" : "+") + std::to_string(count);
+    std::fprintf(stderr,
+                 "round %d: functions %d (%s), +%d -%d, cost %.6g, marker RMS %.2f mm, %d iterations, %.2f s\n",
+                 round.round, round.num_functions, levels.c_str(), round.added, round.removed, round.cost,
+                 round.marker_rms_m * 1e3, round.iterations, round.seconds);
+  };
+  core::FitResult result;
+  if (!core::FitTrajectory(model, observations, options, &result, &error)) {
+    return Fail(kName, FLAGS_markers + ": " + error);
+  }
+  core::FitOutputOptions output;
+  output.directory = FLAGS_out;
+  output.output_rate = FLAGS_rate;
+  output.markers_path = FLAGS_markers;
+  output.model_path = FLAGS_model;
+  output.markerset_path = FLAGS_markerset;
+  if (!core::WriteFitOutputs(model, observations, data, options, result, output, &error)) {
+    return Fail(kName, error);
+  }
+  const core::FitErrors errors = core::ComputeFitErrors(model, observations, result.trajectory);
+  std::printf("%s: %d frames, %d observations, marker RMS %.2f mm, max %.1f mm, %d Ceres iterations, %.2f s -> %s/\n",
+              core::MethodName(options.method).c_str(), observations.num_frames(), errors.observations,
+              errors.marker_rms_m * 1e3, errors.max_error_m * 1e3, result.iterations, result.total_seconds,
+              FLAGS_out.c_str());
+  return 0;
+}
+
+WAVEFIT_REGISTER_COMMAND(fit, Command{
+    "fit",
+    "Fit a joint trajectory to a marker capture (batch wavelet, B-spline or sequential IK).",
+    "--markers=FILE.c3d|FILE.trc --model=FILE.urdf --markerset=FILE.csv --out=DIR [flags]",
+    __FILE__,
+    {"markers", "model", "markerset", "out", "scale", "link_scales", "marker_map", "start", "end"},
+    &RunFit,
+    &RegisterTermFlags});
+
+}  // namespace
+}  // namespace wavefit::tools
