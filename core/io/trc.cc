@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "core/io/atomic_file.h"
@@ -34,6 +35,16 @@ bool IsNan(const std::string& field) {
   for (char c : field) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return lower == "nan" || lower == "-nan" || lower == "+nan" || lower.rfind("nan(", 0) == 0 ||
          lower.rfind("-nan(", 0) == 0 || lower == "1.#qnan" || lower == "-1.#ind";
+}
+
+// A marker name as a TRC field: tabs, line breaks and other control characters (possible in a
+// C3D label) would break the layout, so they become '_'.
+std::string TrcField(const std::string& name) {
+  std::string out = name;
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 32 || c == 127) c = '_';
+  }
+  return out;
 }
 
 std::string FileName(const std::string& path) {
@@ -195,18 +206,20 @@ std::string FormatTrc(const MarkerData& data, const std::string& file_name) {
   std::string out;
   out.reserve(static_cast<size_t>(frames) * m * 36 + 1024);
   char buffer[64];
+  // OpenSim writes rates as %.6f; a rate that does not survive that is written in full.
   auto rate_text = [&](double r) {
     std::snprintf(buffer, sizeof(buffer), "%.6f", r);
+    if (std::fabs(std::strtod(buffer, nullptr) - r) > 1e-12 * r) std::snprintf(buffer, sizeof(buffer), "%.17g", r);
     return std::string(buffer);
   };
-  out += "PathFileType\t4\t(X/Y/Z)\t" + file_name + "\n";
+  out += "PathFileType\t4\t(X/Y/Z)\t" + TrcField(file_name) + "\n";
   out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
   out += rate_text(data.rate) + "\t" + rate_text(data.rate) + "\t" + std::to_string(frames) + "\t" +
          std::to_string(m) + "\tmm\t" + rate_text(data.rate) + "\t" +
          std::to_string(1 + static_cast<long long>(std::llround(data.start_time * data.rate))) + "\t" +
          std::to_string(frames) + "\n";
   out += "Frame#\tTime";
-  for (const std::string& name : data.names) out += "\t" + name + "\t\t";
+  for (const std::string& name : data.names) out += "\t" + TrcField(name) + "\t\t";
   out += "\n\t";
   for (int k = 1; k <= m; ++k) {
     const std::string n = std::to_string(k);

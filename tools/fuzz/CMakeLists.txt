@@ -1,0 +1,45 @@
+# libFuzzer targets for wavefit's marker-file readers (C3D, TRC, marker-map CSV), built with
+# clang under AddressSanitizer and UBSan. Two ways in:
+#   * from the top level: cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DWAVEFIT_BUILD_FUZZERS=ON
+#     (tools/CMakeLists.txt adds this folder), then build the *_fuzzer targets only;
+#   * standalone, needing only Eigen (what .ci/run uses, so the fuzzers do not depend on the rest
+#     of the tree building): cmake -S tools/fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++
+# The readers are compiled again here (wavefit_io_fuzz) with coverage instrumentation for libFuzzer.
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  cmake_minimum_required(VERSION 3.16)
+  project(wavefit_fuzz LANGUAGES CXX)
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  if(NOT CMAKE_BUILD_TYPE)
+    set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+  endif()
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  get_filename_component(WAVEFIT_FUZZ_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+else()
+  set(WAVEFIT_FUZZ_ROOT ${PROJECT_SOURCE_DIR})
+endif()
+
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(WARNING "wavefit fuzzers need clang (-DCMAKE_CXX_COMPILER=clang++); not building them")
+  return()
+endif()
+
+set(WAVEFIT_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+
+file(GLOB WAVEFIT_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${WAVEFIT_FUZZ_ROOT}/core/io/*.cc)
+add_library(wavefit_io_fuzz STATIC ${WAVEFIT_FUZZ_IO_SOURCES})
+target_include_directories(wavefit_io_fuzz PUBLIC ${WAVEFIT_FUZZ_ROOT})
+target_link_libraries(wavefit_io_fuzz PUBLIC Eigen3::Eigen)
+target_compile_features(wavefit_io_fuzz PUBLIC cxx_std_17)
+target_compile_options(wavefit_io_fuzz PUBLIC ${WAVEFIT_FUZZ_SANITIZERS} -g -Wall -Wextra)
+target_compile_options(wavefit_io_fuzz PRIVATE -fsanitize=fuzzer-no-link)
+target_link_options(wavefit_io_fuzz PUBLIC -fsanitize=address,undefined)
+
+foreach(name c3d trc marker_map)
+  add_executable(${name}_fuzzer ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzzer.cc)
+  target_compile_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name}_fuzzer PRIVATE wavefit_io_fuzz)
+endforeach()
