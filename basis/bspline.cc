@@ -164,7 +164,8 @@ Eigen::SparseMatrix<double> RefinementMatrix(int degree, int level) {
 
 Eigen::SparseMatrix<double> GramMatrix(int degree, int level, int derivative) {
   CheckDegreeLevel(degree, level);
-  WAVEFIT_BASIS_CHECK(derivative >= 0 && derivative <= degree, "derivative must lie in [0, degree]");
+  WAVEFIT_BASIS_CHECK(derivative >= 0 && derivative <= degree,
+                      "derivative must lie in [0, degree]");
   const int m = degree;
   const int n = NumBSplines(m, level);
   const int intervals = 1 << level;

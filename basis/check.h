@@ -20,8 +20,8 @@ namespace wavefit::basis::internal {
 }  // namespace wavefit::basis::internal
 
 #define WAVEFIT_BASIS_CHECK(condition, message)                                           \
-  do {                                                                                     \
-    if (!(condition)) {                                                                    \
+  do {                                                                                    \
+    if (!(condition)) {                                                                   \
       ::wavefit::basis::internal::CheckFailed(__FILE__, __LINE__, #condition, (message)); \
-    }                                                                                      \
+    }                                                                                     \
   } while (false)

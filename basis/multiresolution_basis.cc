@@ -124,7 +124,8 @@ std::vector<int> MultiresolutionBasis::WaveletsCenteredIn(int level, double t0, 
 }
 
 std::pair<double, double> MultiresolutionBasis::Support(int active_index) const {
-  WAVEFIT_BASIS_CHECK(active_index >= 0 && active_index < num_active(), "active index out of range");
+  WAVEFIT_BASIS_CHECK(active_index >= 0 && active_index < num_active(),
+                      "active index out of range");
   const FunctionId& id = active_[active_index];
   if (!id.is_wavelet) {
     return {KnotAt(degree_, coarse_level_, id.index),
@@ -164,7 +165,8 @@ void MultiresolutionBasis::EvaluateNonzero(double t,
     const int* outer = lev.q.outerIndexPtr();
     const int* inner = lev.q.innerIndexPtr();
     const double* coefficients = lev.q.valuePtr();
-    for (int i = static_cast<int>(lo - lev.end.begin()); i < static_cast<int>(hi - lev.first.begin());
+    for (int i = static_cast<int>(lo - lev.end.begin());
+         i < static_cast<int>(hi - lev.first.begin());
          ++i) {
       const int position = lev.position[i];
       if (position < 0) continue;

@@ -98,7 +98,7 @@ class MultiresolutionBasis {
     Eigen::SparseMatrix<double> q;  // Q^j (unit-norm columns, unscaled)
     std::vector<int> first;         // fine-coefficient window [first, end) of each wavelet
     std::vector<int> end;
-    std::vector<int> position;      // index in active_, or -1
+    std::vector<int> position;  // index in active_, or -1
     int num_active = 0;
   };
   bool InRange(int level, int index) const;

@@ -17,11 +17,8 @@ struct Column {
 
 // Row range [row_begin, row_end) of the structural nonzeros of columns [first, end) of a
 // column-major sparse matrix.
-void RowRange(const Eigen::SparseMatrix<double>& a,
-              int first,
-              int end,
-              int* row_begin,
-              int* row_end) {
+void RowRange(
+    const Eigen::SparseMatrix<double>& a, int first, int end, int* row_begin, int* row_end) {
   *row_begin = a.rows();
   *row_end = 0;
   for (int k = first; k < end; ++k) {
@@ -32,11 +29,8 @@ void RowRange(const Eigen::SparseMatrix<double>& a,
   }
 }
 
-Eigen::MatrixXd DenseBlock(const Eigen::SparseMatrix<double>& a,
-                           int row_begin,
-                           int row_end,
-                           int col_begin,
-                           int col_end) {
+Eigen::MatrixXd DenseBlock(
+    const Eigen::SparseMatrix<double>& a, int row_begin, int row_end, int col_begin, int col_end) {
   Eigen::MatrixXd block = Eigen::MatrixXd::Zero(row_end - row_begin, col_end - col_begin);
   for (int k = col_begin; k < col_end; ++k) {
     for (Eigen::SparseMatrix<double>::InnerIterator it(a, k); it; ++it) {

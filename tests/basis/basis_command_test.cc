@@ -43,7 +43,7 @@ TEST(BasisCommand, PrintsMatricesOfTheDocumentedShape) {
   const auto p_rows = ParseCsv(p.output);
   ASSERT_EQ(p_rows.size(), 11u);  // NumBSplines(3, 3)
   for (const auto& row : p_rows) {
-    ASSERT_EQ(row.size(), 7u);    // NumBSplines(3, 2)
+    ASSERT_EQ(row.size(), 7u);  // NumBSplines(3, 2)
     double sum = 0.0;
     for (double v : row) sum += v;
     EXPECT_NEAR(sum, 1.0, 1e-15);
@@ -54,9 +54,9 @@ TEST(BasisCommand, PrintsMatricesOfTheDocumentedShape) {
   const auto g = ParseCsv(RunWavefit("basis --degree=3 --level=2 --matrix=G").output);
   ASSERT_EQ(g.size(), 7u);
   EXPECT_EQ(g[0].size(), 7u);
-  EXPECT_EQ(ParseCsv(RunWavefit("basis --degree=5 --level=3 --matrix=G --derivative=5").output)
-                .size(),
-            13u);
+  EXPECT_EQ(
+      ParseCsv(RunWavefit("basis --degree=5 --level=3 --matrix=G --derivative=5").output).size(),
+      13u);
 }
 
 TEST(BasisCommand, LevelZeroCubicWaveletIsOneMinusTwoThreeMinusTwoOne) {

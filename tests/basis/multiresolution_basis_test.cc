@@ -86,9 +86,9 @@ TEST(MultiresolutionBasis, CountsMatchThePaper) {
 TEST(MultiresolutionBasis, AddAndRemoveKeepTheActiveSetSortedAndIndexed) {
   std::mt19937 rng(11);
   MultiresolutionBasis b(3, 2, 7);
-  EXPECT_FALSE(b.AddWavelet(1, 0));   // Below the coarse level.
-  EXPECT_FALSE(b.AddWavelet(7, 0));   // At max_level: no wavelets there.
-  EXPECT_FALSE(b.AddWavelet(3, 8));   // Index out of range.
+  EXPECT_FALSE(b.AddWavelet(1, 0));  // Below the coarse level.
+  EXPECT_FALSE(b.AddWavelet(7, 0));  // At max_level: no wavelets there.
+  EXPECT_FALSE(b.AddWavelet(3, 8));  // Index out of range.
   EXPECT_FALSE(b.AddWavelet(3, -1));
   EXPECT_FALSE(b.RemoveWavelet(3, 2));  // Not active.
   EXPECT_EQ(b.ActiveIndex(3, 2), -1);
@@ -284,7 +284,8 @@ TEST(MultiresolutionBasis, OmegaMatchesIndependentHighOrderQuadrature) {
       if (r > m) continue;
       const Eigen::MatrixXd e(b.Evaluate(times, r));
       const Eigen::MatrixXd reference =
-          e.transpose() * Eigen::Map<const Eigen::VectorXd>(weights.data(), weights.size()).asDiagonal() * e;
+          e.transpose() *
+          Eigen::Map<const Eigen::VectorXd>(weights.data(), weights.size()).asDiagonal() * e;
       const Eigen::SparseMatrix<double> omega = b.Omega(r);
       ASSERT_EQ(omega.rows(), b.num_active());
       ASSERT_EQ(omega.cols(), b.num_active());
@@ -332,7 +333,9 @@ TEST(MultiresolutionBasis, EvaluateNonzeroCostDoesNotGrowWithTheActiveSet) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("EvaluateNonzero, cubic L=3 K=12 (%d active): %.2f us per call, <= %zu returned\n",
-              b.num_active(), 1e6 * seconds / calls, max_returned);
+              b.num_active(),
+              1e6 * seconds / calls,
+              max_returned);
   // (m + 1) coarse + at most ceil((3m + 2 + m) / 2) + 1 wavelets per level.
   EXPECT_LE(max_returned, 4u + 9u * (12 - 3));
 }

@@ -53,8 +53,7 @@ TEST(WaveletMatrix, IsSemiorthogonalToCoarseBSplines) {
       ASSERT_EQ(q.rows(), NumBSplines(m, j + 1));
       ASSERT_EQ(q.cols(), 1 << j);
       const Eigen::MatrixXd product = p.transpose() * g * q;
-      const Eigen::MatrixXd magnitude =
-          p.cwiseAbs().transpose() * g.cwiseAbs() * q.cwiseAbs();
+      const Eigen::MatrixXd magnitude = p.cwiseAbs().transpose() * g.cwiseAbs() * q.cwiseAbs();
       const double relative = product.cwiseAbs().maxCoeff() / magnitude.maxCoeff();
       worst = std::max(worst, relative);
       EXPECT_LT(relative, 1e-12) << "m=" << m << " j=" << j;

@@ -15,12 +15,13 @@
 #include "basis/wavelet.h"
 #include "tools/command.h"
 
-DEFINE_string(matrix,
-              "",
-              "P | Q | G: print that matrix as CSV (%.17g). P and Q: rows = the NumBSplines(M, J+1) "
-              "B-splines of level J+1, columns = the 2^J+M B-splines of level J (P) or the 2^J "
-              "wavelets of level J at unit L2 norm (Q). G: the Gram matrix of level J itself "
-              "(2^J+M square) of the --derivative-th derivatives.");
+DEFINE_string(
+    matrix,
+    "",
+    "P | Q | G: print that matrix as CSV (%.17g). P and Q: rows = the NumBSplines(M, J+1) "
+    "B-splines of level J+1, columns = the 2^J+M B-splines of level J (P) or the 2^J "
+    "wavelets of level J at unit L2 norm (Q). G: the Gram matrix of level J itself "
+    "(2^J+M square) of the --derivative-th derivatives.");
 DEFINE_int32(samples,
              0,
              "Print a header and N rows t,phi_0..,psi_0..: every B-spline of level J and every "
