@@ -10,13 +10,13 @@ namespace wavefit::kinematics {
 namespace {
 
 // Programmer errors (wrong sizes): kinematics has no glog dependency, so abort with a message.
-#define WAVEFIT_KIN_CHECK(condition, message)                                          \
-  do {                                                                                 \
-    if (!(condition)) {                                                                \
-      std::fprintf(stderr, "%s:%d: check failed: %s: %s\n", __FILE__, __LINE__, #condition, \
-                   message);                                                           \
-      std::abort();                                                                    \
-    }                                                                                  \
+#define WAVEFIT_KIN_CHECK(condition, message)                                                \
+  do {                                                                                       \
+    if (!(condition)) {                                                                      \
+      std::fprintf(                                                                          \
+          stderr, "%s:%d: check failed: %s: %s\n", __FILE__, __LINE__, #condition, message); \
+      std::abort();                                                                          \
+    }                                                                                        \
   } while (0)
 
 // Pose of the child body in the world from its parent's pose, X_WC = X_WP X_PC Motion(theta).

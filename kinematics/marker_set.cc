@@ -32,15 +32,17 @@ bool LoadMarkerSet(const std::string& path, Model* model, std::string* error) {
     Eigen::Vector3d p_LM;
     for (int a = 0; a < 3; ++a) {
       if (!io::ParseDouble(fields[column[2 + a]], &p_LM[a])) {
-        *error = table.ErrorAt(row, std::string("bad number '") + fields[column[2 + a]] +
-                                        "' in column '" + kRequired[2 + a] + "'");
+        *error = table.ErrorAt(row,
+                               std::string("bad number '") + fields[column[2 + a]] +
+                                   "' in column '" + kRequired[2 + a] + "'");
         return false;
       }
     }
     double weight = 1.0;
     if (weight_column >= 0 && !fields[weight_column].empty()) {
       if (!io::ParseDouble(fields[weight_column], &weight)) {
-        *error = table.ErrorAt(row, "bad number '" + fields[weight_column] + "' in column 'weight'");
+        *error =
+            table.ErrorAt(row, "bad number '" + fields[weight_column] + "' in column 'weight'");
         return false;
       }
       if (weight < 0) {

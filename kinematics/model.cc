@@ -159,11 +159,8 @@ void ModelAccess::SetBodyScales(const std::vector<double>& scales, Model* m) {
   }
 }
 
-void ModelAccess::AddMarkerInBody(const std::string& name,
-                                  int body,
-                                  const Eigen::Vector3d& p_BM_file,
-                                  double weight,
-                                  Model* m) {
+void ModelAccess::AddMarkerInBody(
+    const std::string& name, int body, const Eigen::Vector3d& p_BM_file, double weight, Model* m) {
   Marker marker;
   marker.name = name;
   marker.body = body;

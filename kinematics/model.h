@@ -51,13 +51,13 @@ struct Marker {
 
 /// A rigid body: one URDF link plus every link attached to it by fixed joints (merged).
 struct Body {
-  std::string name;          ///< URDF name of the link that carries the body frame.
-  int parent = -1;           ///< Parent body, -1 for the root.
-  int joint = -1;            ///< Joint connecting it to its parent, -1 for the root.
-  int depth = 0;             ///< Movable joints between it and the root.
+  std::string name;  ///< URDF name of the link that carries the body frame.
+  int parent = -1;   ///< Parent body, -1 for the root.
+  int joint = -1;    ///< Joint connecting it to its parent, -1 for the root.
+  int depth = 0;     ///< Movable joints between it and the root.
   std::vector<int> child_joints;
   Eigen::Isometry3d X_RB = Eigen::Isometry3d::Identity();  ///< Home pose in the root frame, q = 0.
-  double mass = 0;           ///< Sum of the masses of its links (0 when the URDF gives none).
+  double mass = 0;  ///< Sum of the masses of its links (0 when the URDF gives none).
   std::vector<std::string> merged_links;  ///< Links merged into it by fixed joints.
 };
 
@@ -161,8 +161,8 @@ class Model {
 
   // Geometry as loaded (unscaled): ApplyScales rescales from these, so scales never compound
   // and markers added after scaling are scaled too.
-  std::vector<Eigen::Vector3d> p_PC_file_;                    // per joint
-  std::vector<Eigen::Vector3d> p_BM_file_;                    // per marker
+  std::vector<Eigen::Vector3d> p_PC_file_;                      // per joint
+  std::vector<Eigen::Vector3d> p_BM_file_;                      // per marker
   std::unordered_map<std::string, Eigen::Vector3d> p_BL_file_;  // per link
   std::vector<double> body_scales_;
 };

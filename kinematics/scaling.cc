@@ -73,8 +73,9 @@ bool ApplyScales(double uniform_scale,
       }
       const Body& body = model->body(frame->body);
       if (body.name != link) {
-        *error = table.ErrorAt(row, "link '" + link + "' is merged into body '" + body.name +
-                                        "' by a fixed joint; scale '" + body.name + "' instead");
+        *error = table.ErrorAt(row,
+                               "link '" + link + "' is merged into body '" + body.name +
+                                   "' by a fixed joint; scale '" + body.name + "' instead");
         return false;
       }
       if (listed[frame->body] != 0) {

@@ -47,8 +47,8 @@ Eigen::Vector3d LogSO3(const Eigen::Matrix3d& R) {
   // t >= pi/2: the skew part vanishes as t -> pi, so take the axis from the symmetric part,
   // u u^T = ((R + R^T)/2 - cos(t) I) / (1 - cos t), best-conditioned column, sign from the skew
   // part.
-  const Eigen::Matrix3d S = (0.5 * (R + R.transpose()) - cos_theta * Eigen::Matrix3d::Identity()) /
-                            (1.0 - cos_theta);
+  const Eigen::Matrix3d S =
+      (0.5 * (R + R.transpose()) - cos_theta * Eigen::Matrix3d::Identity()) / (1.0 - cos_theta);
   int k = 0;
   S.diagonal().maxCoeff(&k);
   Eigen::Vector3d u = S.col(k).normalized();

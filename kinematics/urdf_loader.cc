@@ -123,7 +123,8 @@ class UrdfBuilder {
       auto it = joint_order_.find(link.child_joints[i]->name);
       return it == joint_order_.end() ? 1 << 30 : it->second;
     };
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return rank(a) < rank(b); });
+    std::stable_sort(
+        order.begin(), order.end(), [&](size_t a, size_t b) { return rank(a) < rank(b); });
     for (size_t i : order) {
       const urdf::Joint& uj = *link.child_joints[i];
       const urdf::Link& child = *link.child_links[i];
@@ -182,13 +183,13 @@ class UrdfBuilder {
           l.upper = uj.limits->upper;
           if (!(l.lower <= l.upper)) {
             std::ostringstream message;
-            message << "joint '" << uj.name << "' has lower limit " << l.lower
-                    << " > upper limit " << l.upper;
+            message << "joint '" << uj.name << "' has lower limit " << l.lower << " > upper limit "
+                    << l.upper;
             return Fail(message.str(), error);
           }
           if (l.lower == l.upper) {
-            Warn("joint '" + uj.name + "' has an empty position range [" +
-                 std::to_string(l.lower) + ", " + std::to_string(l.upper) + "]");
+            Warn("joint '" + uj.name + "' has an empty position range [" + std::to_string(l.lower) +
+                 ", " + std::to_string(l.upper) + "]");
           }
         }
       }

@@ -32,11 +32,8 @@ struct ModelAccess {
   static void SetBodyScales(const std::vector<double>& scales, Model* m);
 
   /// Adds a marker already expressed in its body (file geometry, unscaled).
-  static void AddMarkerInBody(const std::string& name,
-                              int body,
-                              const Eigen::Vector3d& p_BM_file,
-                              double weight,
-                              Model* m);
+  static void AddMarkerInBody(
+      const std::string& name, int body, const Eigen::Vector3d& p_BM_file, double weight, Model* m);
 };
 
 }  // namespace wavefit::kinematics::internal

@@ -132,8 +132,11 @@ void ReferenceLinkPoses(const urdf::Link& link,
         motion.linear() = Eigen::AngleAxisd(theta, axis).toRotationMatrix();
       }
     }
-    ReferenceLinkPoses(*link.child_links[i], X_WL * PoseOf(joint.parent_to_joint_origin_transform) * motion,
-                       model, q, poses);
+    ReferenceLinkPoses(*link.child_links[i],
+                       X_WL * PoseOf(joint.parent_to_joint_origin_transform) * motion,
+                       model,
+                       q,
+                       poses);
   }
 }
 
@@ -151,7 +154,9 @@ std::map<std::string, Eigen::Isometry3d> ReferencePoses(const urdf::ModelInterfa
 
 TEST(ForwardKinematics, MatchesIndependentUrdfCompositionAtRandomConfigurations) {
   const std::vector<TestModel> models = AvailableModels();
-  if (models.empty()) GTEST_SKIP() << "shared data not found (../shared/data beside the checkout) and no configs/ model";
+  if (models.empty())
+    GTEST_SKIP()
+        << "shared data not found (../shared/data beside the checkout) and no configs/ model";
   std::mt19937 rng(42);
   for (const TestModel& test_model : models) {
     if (!test_model.markerset.empty()) continue;
@@ -171,13 +176,16 @@ TEST(ForwardKinematics, MatchesIndependentUrdfCompositionAtRandomConfigurations)
         const LinkFrame* frame = model.FindLink(link);
         ASSERT_NE(frame, nullptr) << link;
         const Eigen::Isometry3d X_WL = data.X_WB[frame->body] * frame->X_BL;
-        max_error = std::max(max_error, (X_WL.matrix() - X_WL_expected.matrix()).cwiseAbs().maxCoeff());
+        max_error =
+            std::max(max_error, (X_WL.matrix() - X_WL_expected.matrix()).cwiseAbs().maxCoeff());
         ++links_checked;
       }
     }
     EXPECT_LT(max_error, 1e-12) << links_checked << " link poses";
-    std::printf("[ INFO     ] %s: %d link poses, max |X_WL - reference| %.2e\n", test_model.label.c_str(),
-                links_checked, max_error);
+    std::printf("[ INFO     ] %s: %d link poses, max |X_WL - reference| %.2e\n",
+                test_model.label.c_str(),
+                links_checked,
+                max_error);
   }
 }
 
@@ -210,22 +218,28 @@ TEST(ForwardKinematics, EqualsProductOfExponentialsOfRootFrameTwists) {
       ForwardKinematics(model, q, &data);
       for (int b = 0; b < model.num_bodies(); ++b) {
         std::vector<int> path;
-        for (int c = b; c > 0; c = model.body(c).parent) path.insert(path.begin(), model.body(c).joint);
+        for (int c = b; c > 0; c = model.body(c).parent)
+          path.insert(path.begin(), model.body(c).joint);
         Eigen::Isometry3d X = BasePose(q.head<3>(), q.segment<3>(3));
         for (int j : path) X = X * ExpTwist(model.joint(j).xi, q[model.joint(j).dof]);
         X = X * model.body(b).X_RB;
-        EXPECT_LT((X.matrix() - data.X_WB[b].matrix()).cwiseAbs().maxCoeff(), 1e-11) << model.body(b).name;
+        EXPECT_LT((X.matrix() - data.X_WB[b].matrix()).cwiseAbs().maxCoeff(), 1e-11)
+            << model.body(b).name;
       }
     }
   }
 }
 
 // Central differences of p_WM over every DOF; columns outside marker_dofs must be zero.
-double MaxJacobianError(const Model& model, const Eigen::VectorXd& q, ModelData* data, double* max_outside) {
+double MaxJacobianError(const Model& model,
+                        const Eigen::VectorXd& q,
+                        ModelData* data,
+                        double* max_outside) {
   ForwardKinematics(model, q, data);
   MarkerJacobians(model, q, data);
   const double h = 1e-6;
-  std::vector<Eigen::MatrixXd> J_numeric(model.num_markers(), Eigen::MatrixXd::Zero(3, model.num_dofs()));
+  std::vector<Eigen::MatrixXd> J_numeric(model.num_markers(),
+                                         Eigen::MatrixXd::Zero(3, model.num_dofs()));
   std::vector<Eigen::Vector3d> plus, minus;
   for (int d = 0; d < model.num_dofs(); ++d) {
     Eigen::VectorXd q_plus = q, q_minus = q;
@@ -233,7 +247,8 @@ double MaxJacobianError(const Model& model, const Eigen::VectorXd& q, ModelData*
     q_minus[d] -= h;
     MarkerPositions(model, q_plus, &plus);
     MarkerPositions(model, q_minus, &minus);
-    for (int k = 0; k < model.num_markers(); ++k) J_numeric[k].col(d) = (plus[k] - minus[k]) / (2 * h);
+    for (int k = 0; k < model.num_markers(); ++k)
+      J_numeric[k].col(d) = (plus[k] - minus[k]) / (2 * h);
   }
   double max_error = 0;
   *max_outside = 0;
@@ -255,7 +270,9 @@ double MaxJacobianError(const Model& model, const Eigen::VectorXd& q, ModelData*
 
 TEST(MarkerJacobians, MatchNumericDiffAtRandomStatesAndSpecialRotations) {
   const std::vector<TestModel> models = AvailableModels();
-  if (models.empty()) GTEST_SKIP() << "shared data not found (../shared/data beside the checkout) and no configs/ model";
+  if (models.empty())
+    GTEST_SKIP()
+        << "shared data not found (../shared/data beside the checkout) and no configs/ model";
   for (const TestModel& test_model : models) {
     SCOPED_TRACE(test_model.label);
     std::mt19937 rng(2024);
@@ -281,8 +298,11 @@ TEST(MarkerJacobians, MatchNumericDiffAtRandomStatesAndSpecialRotations) {
     // h = 1e-6: truncation ~h^2, rounding ~1e-16/h per metre.
     EXPECT_LT(worst, 1e-7);
     EXPECT_EQ(worst_outside, 0.0);
-    std::printf("[ INFO     ] %s: %d markers, %zu states, max |J - J_fd| %.2e\n", test_model.label.c_str(),
-                model.num_markers(), states.size(), worst);
+    std::printf("[ INFO     ] %s: %d markers, %zu states, max |J - J_fd| %.2e\n",
+                test_model.label.c_str(),
+                model.num_markers(),
+                states.size(),
+                worst);
   }
 }
 
@@ -298,10 +318,13 @@ const char kPrismaticUrdf[] = R"(<robot name="slider">
 TEST(MarkerJacobians, PrismaticAndContinuousJointsMatchNumericDiff) {
   Model model;
   std::string error;
-  ASSERT_TRUE(LoadUrdfString(kPrismaticUrdf, "slider.urdf", UrdfOptions(), &model, &error, nullptr)) << error;
+  ASSERT_TRUE(LoadUrdfString(kPrismaticUrdf, "slider.urdf", UrdfOptions(), &model, &error, nullptr))
+      << error;
   ASSERT_EQ(model.num_dofs(), 8);
-  ASSERT_TRUE(AddMarker("tip", "arm", Eigen::Vector3d(0.3, 0.1, -0.2), 1.0, &model, &error)) << error;
-  ASSERT_TRUE(AddMarker("c", "carriage", Eigen::Vector3d(0.0, 0.1, 0.0), 1.0, &model, &error)) << error;
+  ASSERT_TRUE(AddMarker("tip", "arm", Eigen::Vector3d(0.3, 0.1, -0.2), 1.0, &model, &error))
+      << error;
+  ASSERT_TRUE(AddMarker("c", "carriage", Eigen::Vector3d(0.0, 0.1, 0.0), 1.0, &model, &error))
+      << error;
   std::mt19937 rng(5);
   ModelData data(model);
   for (int trial = 0; trial < 20; ++trial) {
@@ -387,21 +410,30 @@ TEST(ForwardKinematics, TimingForG1WithMarkers) {
   auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < kRepeats; ++i) MarkerPositions(model, qs[i % qs.size()], &p_WM);
   const double positions_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() / kRepeats;
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
+      kRepeats;
   start = std::chrono::steady_clock::now();
   for (int i = 0; i < kRepeats; ++i) ForwardKinematics(model, qs[i % qs.size()], &data);
   const double fk_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() / kRepeats;
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
+      kRepeats;
   start = std::chrono::steady_clock::now();
   for (int i = 0; i < kRepeats; ++i) {
     ForwardKinematics(model, qs[i % qs.size()], &data);
     MarkerJacobians(model, qs[i % qs.size()], &data);
   }
   const double both_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() / kRepeats;
-  std::printf("[ INFO     ] G1 (%d bodies, %d markers): MarkerPositions %.2f us, ForwardKinematics %.2f us, "
-              "FK + MarkerJacobians %.2f us per frame\n",
-              model.num_bodies(), model.num_markers(), positions_us, fk_us, both_us);
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
+      kRepeats;
+  std::printf(
+      "[ INFO     ] G1 (%d bodies, %d markers): MarkerPositions %.2f us, ForwardKinematics %.2f "
+      "us, "
+      "FK + MarkerJacobians %.2f us per frame\n",
+      model.num_bodies(),
+      model.num_markers(),
+      positions_us,
+      fk_us,
+      both_us);
   RecordProperty("fk_plus_jacobians_us", std::to_string(both_us));
   EXPECT_LT(both_us, 1000.0);  // Loose: only catches an accidental quadratic pass.
 }

@@ -35,7 +35,8 @@ std::string Error(const std::string& name, const std::string& csv) {
   const std::string path = WriteFile(name, csv);
   Model model = TestModel();
   std::string error;
-  EXPECT_TRUE(AddMarker("existing", "pelvis", Eigen::Vector3d::Zero(), 1.0, &model, &error)) << error;
+  EXPECT_TRUE(AddMarker("existing", "pelvis", Eigen::Vector3d::Zero(), 1.0, &model, &error))
+      << error;
   if (LoadMarkerSet(path, &model, &error)) return "";
   EXPECT_EQ(model.num_markers(), 1) << "model changed on error";
   EXPECT_EQ(error.find('\n'), std::string::npos) << error;

@@ -16,11 +16,11 @@ using testing::RunWavefit;
 using testing::SharedDataPath;
 using testing::SourcePath;
 
-#define REQUIRE_WAVEFIT_BINARY()                                                         \
-  do {                                                                                   \
-    if (!FileExists(std::string(WAVEFIT_BIN_DIR) + "/wavefit")) {                        \
-      GTEST_SKIP() << "wavefit binary not built: " << WAVEFIT_BIN_DIR << "/wavefit";    \
-    }                                                                                    \
+#define REQUIRE_WAVEFIT_BINARY()                                                     \
+  do {                                                                               \
+    if (!FileExists(std::string(WAVEFIT_BIN_DIR) + "/wavefit")) {                    \
+      GTEST_SKIP() << "wavefit binary not built: " << WAVEFIT_BIN_DIR << "/wavefit"; \
+    }                                                                                \
   } while (0)
 
 std::string WriteFile(const std::string& name, const std::string& text) {
@@ -41,9 +41,16 @@ TEST(ModelCommand, PrintsSummaryOfARobot) {
   WAVEFIT_REQUIRE_SHARED_DATA(urdf);
   const auto result = RunWavefit("model --model=" + urdf);
   ASSERT_EQ(result.exit_code, 0) << result.output;
-  for (const char* part : {"dofs: 35 (6 base + 29 joints)", "base_rz", "left_hip_pitch_joint",
-                           "axis (0, 1, 0)", "velocity 32 rad/s", "bodies: 30", "merged:",
-                           "chains: 6", "tree depth: 10", "total mass: 35.1"}) {
+  for (const char* part : {"dofs: 35 (6 base + 29 joints)",
+                           "base_rz",
+                           "left_hip_pitch_joint",
+                           "axis (0, 1, 0)",
+                           "velocity 32 rad/s",
+                           "bodies: 30",
+                           "merged:",
+                           "chains: 6",
+                           "tree depth: 10",
+                           "total mass: 35.1"}) {
     EXPECT_TRUE(Contains(result.output, part)) << part << "\n" << result.output;
   }
 }
@@ -54,7 +61,8 @@ TEST(ModelCommand, PrintsShippedPerformerWithItsMarkerSets) {
   if (!FileExists(urdf)) GTEST_SKIP() << "no shipped performer model at " << urdf;
   auto result = RunWavefit("model --model=" + urdf);
   EXPECT_EQ(result.exit_code, 0) << result.output;
-  for (const char* set : {"configs/markersets/performer_cmu41.csv", "configs/markersets/performer_hamner.csv"}) {
+  for (const char* set :
+       {"configs/markersets/performer_cmu41.csv", "configs/markersets/performer_hamner.csv"}) {
     if (!FileExists(SourcePath(set))) continue;
     result = RunWavefit("model --model=" + urdf + " --markerset=" + SourcePath(set));
     EXPECT_EQ(result.exit_code, 0) << result.output;
@@ -66,7 +74,8 @@ TEST(ModelCommand, PrintsMarkerPositionsForEachRow) {
   REQUIRE_WAVEFIT_BINARY();
   const std::string urdf = SharedDataPath(kG1);
   WAVEFIT_REQUIRE_SHARED_DATA(urdf);
-  const std::string markers = WriteFile("cli_markers.csv", "marker,link,x,y,z\nP,pelvis,0.1,0,0\nH,head_link,0,0,0\n");
+  const std::string markers =
+      WriteFile("cli_markers.csv", "marker,link,x,y,z\nP,pelvis,0.1,0,0\nH,head_link,0,0,0\n");
   std::string header = "time,base_rx,base_ry,base_rz,base_x,base_y,base_z";
   std::string zeros = "";
   for (int i = 0; i < 29; ++i) zeros += ",0";
@@ -87,8 +96,9 @@ TEST(ModelCommand, PrintsMarkerPositionsForEachRow) {
       pos = end;
     }
   }
-  const std::string q = WriteFile("cli_q.csv", header + joint_header + "\n0,0,0,0,0,0,0" + zeros +
-                                                   "\n0.5,0,0,1.5707963267948966,1,0,0" + zeros + "\n");
+  const std::string q = WriteFile("cli_q.csv",
+                                  header + joint_header + "\n0,0,0,0,0,0,0" + zeros +
+                                      "\n0.5,0,0,1.5707963267948966,1,0,0" + zeros + "\n");
   const auto result = RunWavefit("model --model=" + urdf + " --markerset=" + markers + " --q=" + q);
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_TRUE(Contains(result.output, "time,marker,x,y,z\n")) << result.output;
@@ -101,9 +111,12 @@ TEST(ModelCommand, BadInputIsOneLineNamingTheFile) {
   REQUIRE_WAVEFIT_BINARY();
   const std::string urdf = SharedDataPath(kG1);
   WAVEFIT_REQUIRE_SHARED_DATA(urdf);
-  const std::string bad_urdf = WriteFile("cli_bad.urdf", "<robot name=\"r\"><link name=\"a\"></robot>");
-  const std::string bad_markers = WriteFile("cli_bad_markers.csv", "marker,link,x,y,z\nA,nowhere,0,0,0\n");
-  const std::string good_markers = WriteFile("cli_good_markers.csv", "marker,link,x,y,z\nA,pelvis,0,0,0\n");
+  const std::string bad_urdf =
+      WriteFile("cli_bad.urdf", "<robot name=\"r\"><link name=\"a\"></robot>");
+  const std::string bad_markers =
+      WriteFile("cli_bad_markers.csv", "marker,link,x,y,z\nA,nowhere,0,0,0\n");
+  const std::string good_markers =
+      WriteFile("cli_good_markers.csv", "marker,link,x,y,z\nA,pelvis,0,0,0\n");
   const std::string missing_column = WriteFile("cli_q_missing.csv", "time,base_rx\n0,0\n");
   const std::string bad_scales = WriteFile("cli_bad_scales.csv", "link,scale\npelvis,-2\n");
   struct Case {
@@ -114,12 +127,14 @@ TEST(ModelCommand, BadInputIsOneLineNamingTheFile) {
       {"model", "--model"},
       {"model --model=" + ::testing::TempDir() + "/nope.urdf", "nope.urdf: cannot open"},
       {"model --model=" + bad_urdf, "cli_bad.urdf"},
-      {"model --model=" + urdf + " --markerset=" + bad_markers, "cli_bad_markers.csv:2: unknown link 'nowhere'"},
+      {"model --model=" + urdf + " --markerset=" + bad_markers,
+       "cli_bad_markers.csv:2: unknown link 'nowhere'"},
       {"model --model=" + urdf + " --markerset=" + good_markers + " --q=" + missing_column,
        "cli_q_missing.csv: missing column 'base_ry'"},
       {"model --model=" + urdf + " --q=" + missing_column, "--markerset"},
       {"model --model=" + urdf + " --scale=0", "scale must be positive"},
-      {"model --model=" + urdf + " --link_scales=" + bad_scales, "cli_bad_scales.csv:2: scale must be positive"},
+      {"model --model=" + urdf + " --link_scales=" + bad_scales,
+       "cli_bad_scales.csv:2: scale must be positive"},
       {"model --model=" + urdf + " extra", "unexpected argument"},
   };
   for (const Case& c : cases) {

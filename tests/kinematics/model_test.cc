@@ -16,8 +16,10 @@ using wavefit::testing::SourcePath;
 
 std::vector<std::string> ModelPaths() {
   std::vector<std::string> paths;
-  for (const char* robot : {"urdf/unitree_g1/g1_29dof.urdf", "urdf/unitree_h1/h1.urdf",
-                            "urdf/pal_talos/talos_reduced.urdf", "urdf/bd_atlas/atlas_minimal_contact.urdf"}) {
+  for (const char* robot : {"urdf/unitree_g1/g1_29dof.urdf",
+                            "urdf/unitree_h1/h1.urdf",
+                            "urdf/pal_talos/talos_reduced.urdf",
+                            "urdf/bd_atlas/atlas_minimal_contact.urdf"}) {
     if (FileExists(SharedDataPath(robot))) paths.push_back(SharedDataPath(robot));
   }
   if (FileExists(SourcePath("configs/models/performer.urdf"))) {
@@ -103,7 +105,12 @@ TEST(Model, BodiesAreInDepthFirstOrderAndMarkerDofsFollowThePath) {
       }
     }
     for (int b = 0; b < model.num_bodies(); ++b) {
-      ASSERT_TRUE(AddMarker("m" + std::to_string(b), model.body(b).name, Eigen::Vector3d(0.1, 0, 0), 1, &model, &error));
+      ASSERT_TRUE(AddMarker("m" + std::to_string(b),
+                            model.body(b).name,
+                            Eigen::Vector3d(0.1, 0, 0),
+                            1,
+                            &model,
+                            &error));
       std::vector<int> expected;
       for (int c = b; c > 0; c = model.body(c).parent) expected.push_back(model.body(c).joint + 6);
       for (int d = 0; d < 6; ++d) expected.push_back(d);
@@ -116,13 +123,18 @@ TEST(Model, BodiesAreInDepthFirstOrderAndMarkerDofsFollowThePath) {
 TEST(Model, BaseDofsHaveNoLimitsAndNamesAreFixed) {
   Model model;
   std::string error;
-  ASSERT_TRUE(LoadUrdfString("<robot name=\"one\"><link name=\"only\"/></robot>", "one.urdf", UrdfOptions(), &model,
-                             &error, nullptr))
+  ASSERT_TRUE(LoadUrdfString("<robot name=\"one\"><link name=\"only\"/></robot>",
+                             "one.urdf",
+                             UrdfOptions(),
+                             &model,
+                             &error,
+                             nullptr))
       << error;
   EXPECT_EQ(model.num_dofs(), 6);
   EXPECT_EQ(model.num_bodies(), 1);
-  EXPECT_EQ(model.dof_names(),
-            (std::vector<std::string>{"base_rx", "base_ry", "base_rz", "base_x", "base_y", "base_z"}));
+  EXPECT_EQ(
+      model.dof_names(),
+      (std::vector<std::string>{"base_rx", "base_ry", "base_rz", "base_x", "base_y", "base_z"}));
   for (int d = 0; d < 6; ++d) {
     EXPECT_FALSE(model.dof_limits(d).has_position);
     EXPECT_FALSE(model.dof_limits(d).has_velocity);

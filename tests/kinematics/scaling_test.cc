@@ -35,7 +35,12 @@ Model TestModel() {
   const char* links[] = {"pelvis", "thigh", "shank", "foot", "toe", "torso"};
   int i = 0;
   for (const char* link : links) {
-    EXPECT_TRUE(AddMarker(std::string(link) + "_m", link, Eigen::Vector3d(0.05 * i, -0.02, 0.03 * i), 1, &model, &error))
+    EXPECT_TRUE(AddMarker(std::string(link) + "_m",
+                          link,
+                          Eigen::Vector3d(0.05 * i, -0.02, 0.03 * i),
+                          1,
+                          &model,
+                          &error))
         << error;
     ++i;
   }
@@ -102,7 +107,8 @@ TEST(ApplyScales, UniformScaleOnARobotScalesEveryBodyPose) {
   model = original;
   ASSERT_TRUE(ApplyScales(0.8, "", &model, &error)) << error;
   for (int b = 0; b < model.num_bodies(); ++b) {
-    EXPECT_LT((model.body(b).X_RB.translation() - 0.8 * original.body(b).X_RB.translation()).norm(), 1e-15);
+    EXPECT_LT((model.body(b).X_RB.translation() - 0.8 * original.body(b).X_RB.translation()).norm(),
+              1e-15);
     EXPECT_LT((model.body(b).X_RB.linear() - original.body(b).X_RB.linear()).norm(), 1e-15);
   }
 }
@@ -111,7 +117,8 @@ TEST(ApplyScales, LinkScaleScalesItsSubtreeDownToTheNextListedLink) {
   const Model original = TestModel();
   Model model = original;
   std::string error;
-  const std::string csv = WriteFile("scales.csv", "# per-segment\nlink,scale\nthigh,1.1\nfoot,0.9\n");
+  const std::string csv =
+      WriteFile("scales.csv", "# per-segment\nlink,scale\nthigh,1.1\nfoot,0.9\n");
   ASSERT_TRUE(ApplyScales(2.0, csv, &model, &error)) << error;
   auto scale_of = [&](const char* link) { return model.body_scales()[model.FindBody(link)]; };
   EXPECT_DOUBLE_EQ(scale_of("pelvis"), 2.0);
@@ -121,12 +128,22 @@ TEST(ApplyScales, LinkScaleScalesItsSubtreeDownToTheNextListedLink) {
   EXPECT_DOUBLE_EQ(scale_of("foot"), 1.8);
   // Geometry: the knee origin (in the thigh) scales by the thigh's factor, the hip origin (in
   // the pelvis) by the pelvis's; markers and merged links by their body's factor.
-  EXPECT_LT((model.joint(model.FindJoint("knee")).X_PC.translation() - 2.2 * Eigen::Vector3d(0, 0, -0.4)).norm(), 1e-15);
-  EXPECT_LT((model.joint(model.FindJoint("hip")).X_PC.translation() - 2.0 * Eigen::Vector3d(0, 0.1, -0.05)).norm(), 1e-15);
-  EXPECT_LT((model.FindLink("toe")->X_BL.translation() - 1.8 * Eigen::Vector3d(0.15, 0, -0.05)).norm(), 1e-15);
+  EXPECT_LT(
+      (model.joint(model.FindJoint("knee")).X_PC.translation() - 2.2 * Eigen::Vector3d(0, 0, -0.4))
+          .norm(),
+      1e-15);
+  EXPECT_LT((model.joint(model.FindJoint("hip")).X_PC.translation() -
+             2.0 * Eigen::Vector3d(0, 0.1, -0.05))
+                .norm(),
+            1e-15);
+  EXPECT_LT(
+      (model.FindLink("toe")->X_BL.translation() - 1.8 * Eigen::Vector3d(0.15, 0, -0.05)).norm(),
+      1e-15);
   for (int k = 0; k < model.num_markers(); ++k) {
     const int body = model.markers()[k].body;
-    EXPECT_LT((model.markers()[k].p_BM - model.body_scales()[body] * original.markers()[k].p_BM).norm(), 1e-15);
+    EXPECT_LT(
+        (model.markers()[k].p_BM - model.body_scales()[body] * original.markers()[k].p_BM).norm(),
+        1e-15);
   }
   // Distances within a body scale by its factor at any configuration.
   Eigen::VectorXd q = Eigen::VectorXd::Zero(model.num_dofs());

@@ -17,7 +17,8 @@ Eigen::Vector3d RandomUnit(std::mt19937* rng) {
 
 TEST(So3, ExpMatchesAngleAxisAndIsARotation) {
   std::mt19937 rng(1);
-  for (double angle : {0.0, 1e-12, 1e-9, 1e-5, 1e-4, 2e-4, 0.04, 0.06, 0.5, 1.0, 3.0, 3.1, M_PI, 4.0}) {
+  for (double angle :
+       {0.0, 1e-12, 1e-9, 1e-5, 1e-4, 2e-4, 0.04, 0.06, 0.5, 1.0, 3.0, 3.1, M_PI, 4.0}) {
     const Eigen::Vector3d u = RandomUnit(&rng);
     const Eigen::Matrix3d R = ExpSO3(angle * u);
     const Eigen::Matrix3d expected = Eigen::AngleAxisd(angle, u).toRotationMatrix();
@@ -29,8 +30,21 @@ TEST(So3, ExpMatchesAngleAxisAndIsARotation) {
 
 TEST(So3, LogInvertsExpIncludingNearPi) {
   std::mt19937 rng(2);
-  for (double angle : {0.0, 1e-12, 1e-9, 1e-6, 1e-3, 0.5, 1.5, 1.5707, 1.5709, 2.5, 3.0, 3.1,
-                       M_PI - 1e-3, M_PI - 1e-5, M_PI - 1e-7}) {
+  for (double angle : {0.0,
+                       1e-12,
+                       1e-9,
+                       1e-6,
+                       1e-3,
+                       0.5,
+                       1.5,
+                       1.5707,
+                       1.5709,
+                       2.5,
+                       3.0,
+                       3.1,
+                       M_PI - 1e-3,
+                       M_PI - 1e-5,
+                       M_PI - 1e-7}) {
     for (int trial = 0; trial < 5; ++trial) {
       const Eigen::Vector3d r = angle * RandomUnit(&rng);
       const Eigen::Vector3d back = LogSO3(ExpSO3(r));
@@ -71,7 +85,8 @@ TEST(So3, RightJacobianSeriesIsContinuousAtItsThreshold) {
   const Eigen::Matrix3d below = RightJacobianSO3((0.05 - 1e-12) * u);
   const Eigen::Matrix3d above = RightJacobianSO3((0.05 + 1e-12) * u);
   EXPECT_LT((below - above).norm(), 1e-11);
-  EXPECT_LT((RightJacobianSO3(Eigen::Vector3d::Zero()) - Eigen::Matrix3d::Identity()).norm(), 0.0 + 1e-300);
+  EXPECT_LT((RightJacobianSO3(Eigen::Vector3d::Zero()) - Eigen::Matrix3d::Identity()).norm(),
+            0.0 + 1e-300);
 }
 
 TEST(So3, HatIsTheCrossProduct) {

@@ -37,7 +37,9 @@ bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-std::string Robot(const std::string& body) { return "<robot name=\"r\">\n" + body + "\n</robot>\n"; }
+std::string Robot(const std::string& body) {
+  return "<robot name=\"r\">\n" + body + "\n</robot>\n";
+}
 
 const char kArm[] = R"(
   <link name="base"><inertial><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
@@ -54,12 +56,13 @@ const char kArm[] = R"(
 TEST(LoadUrdf, BuildsBodiesJointsAndDofsInDepthFirstFileOrder) {
   Model model;
   std::string error;
-  ASSERT_TRUE(LoadUrdfString(Robot(kArm), "arm.urdf", UrdfOptions(), &model, &error, nullptr)) << error;
+  ASSERT_TRUE(LoadUrdfString(Robot(kArm), "arm.urdf", UrdfOptions(), &model, &error, nullptr))
+      << error;
   EXPECT_EQ(model.num_joints(), 3);
   EXPECT_EQ(model.num_dofs(), 9);
   EXPECT_EQ(model.num_bodies(), 4);
-  const std::vector<std::string> expected = {"base_rx", "base_ry", "base_rz", "base_x", "base_y",
-                                             "base_z", "shoulder", "elbow", "wrist"};
+  const std::vector<std::string> expected = {
+      "base_rx", "base_ry", "base_rz", "base_x", "base_y", "base_z", "shoulder", "elbow", "wrist"};
   EXPECT_EQ(model.dof_names(), expected);
   EXPECT_EQ(model.body(0).name, "base");
   EXPECT_EQ(model.joint(0).type, JointType::kRevolute);
@@ -88,7 +91,8 @@ TEST(LoadUrdf, BuildsBodiesJointsAndDofsInDepthFirstFileOrder) {
 TEST(LoadUrdf, MergesFixedJointsIntoTheParentBody) {
   Model model;
   std::string error;
-  ASSERT_TRUE(LoadUrdfString(Robot(kArm), "arm.urdf", UrdfOptions(), &model, &error, nullptr)) << error;
+  ASSERT_TRUE(LoadUrdfString(Robot(kArm), "arm.urdf", UrdfOptions(), &model, &error, nullptr))
+      << error;
   EXPECT_EQ(model.FindBody("plate"), 0);
   EXPECT_EQ(model.FindBody("elbow_pad"), model.FindBody("upper"));
   EXPECT_EQ(model.FindBody("nope"), -1);
@@ -102,12 +106,15 @@ TEST(LoadUrdf, MergesFixedJointsIntoTheParentBody) {
                                 .toRotationMatrix();
   EXPECT_LT((pad->X_BL.linear() - R).norm(), 1e-15);
   EXPECT_EQ(model.body(0).merged_links, std::vector<std::string>{"plate"});
-  EXPECT_EQ(model.body(model.FindBody("upper")).merged_links, std::vector<std::string>{"elbow_pad"});
+  EXPECT_EQ(model.body(model.FindBody("upper")).merged_links,
+            std::vector<std::string>{"elbow_pad"});
   // A marker on a merged link is re-expressed in its body.
-  ASSERT_TRUE(AddMarker("m", "elbow_pad", Eigen::Vector3d(0.1, 0, 0), 2.0, &model, &error)) << error;
+  ASSERT_TRUE(AddMarker("m", "elbow_pad", Eigen::Vector3d(0.1, 0, 0), 2.0, &model, &error))
+      << error;
   const Marker& m = model.markers()[0];
   EXPECT_EQ(m.body, model.FindBody("upper"));
-  EXPECT_LT((m.p_BM - (Eigen::Vector3d(0.3, 0.05, 0) + R * Eigen::Vector3d(0.1, 0, 0))).norm(), 1e-15);
+  EXPECT_LT((m.p_BM - (Eigen::Vector3d(0.3, 0.05, 0) + R * Eigen::Vector3d(0.1, 0, 0))).norm(),
+            1e-15);
   EXPECT_EQ(m.weight, 2.0);
   // Home poses: elbow frame at (0, 0, 1) + (0.3, 0, 0), rotated 90 degrees about z.
   const Eigen::Isometry3d& X_RL = model.body(model.FindBody("lower")).X_RB;
@@ -202,7 +209,8 @@ TEST(LoadUrdf, ErrorPathsNameTheFile) {
   EXPECT_TRUE(Contains(error, "does_not_exist.urdf: cannot open")) << error;
 
   EXPECT_TRUE(Contains(LoadError("empty.urdf", ""), "XML error"));
-  EXPECT_TRUE(Contains(LoadError("syntax.urdf", "<robot name=\"r\">\n<link name=\"a\">\n</robot>\n"), "XML error"));
+  EXPECT_TRUE(Contains(
+      LoadError("syntax.urdf", "<robot name=\"r\">\n<link name=\"a\">\n</robot>\n"), "XML error"));
   EXPECT_TRUE(Contains(LoadError("not_robot.urdf", "<sdf><model/></sdf>"), "no <robot>"));
   EXPECT_TRUE(Contains(LoadError("missing_link.urdf", Robot(R"(<link name="a"/>
     <joint name="j" type="revolute"><parent link="a"/><child link="ghost"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>)")),
@@ -216,7 +224,8 @@ TEST(LoadUrdf, ErrorPathsNameTheFile) {
     <joint name="j" type="ball"><parent link="a"/><child link="b"/></joint>)")),
                        "invalid URDF"));
   {
-    const std::string e = LoadError("floating.urdf", Robot(R"(<link name="a"/><link name="b"/><link name="c"/>
+    const std::string e =
+        LoadError("floating.urdf", Robot(R"(<link name="a"/><link name="b"/><link name="c"/>
       <joint name="j" type="revolute"><parent link="a"/><child link="b"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
       <joint name="f" type="floating"><parent link="b"/><child link="c"/></joint>)"));
     EXPECT_TRUE(Contains(e, "'f' is floating")) << e;
@@ -236,7 +245,8 @@ TEST(LoadUrdf, ErrorPathsNameTheFile) {
       <joint name="i" type="revolute"><parent link="a"/><child link="b"/><limit lower="1" upper="-1" effort="1" velocity="1"/></joint>)"));
     EXPECT_TRUE(Contains(e, "lower limit")) << e;
   }
-  EXPECT_TRUE(Contains(LoadError("two_roots.urdf", Robot(R"(<link name="a"/><link name="b"/>)")), "invalid URDF"));
+  EXPECT_TRUE(Contains(LoadError("two_roots.urdf", Robot(R"(<link name="a"/><link name="b"/>)")),
+                       "invalid URDF"));
 }
 
 struct RobotSpec {
@@ -267,7 +277,8 @@ TEST(LoadUrdf, FourRobotsLoadWithTheirJointCountsAndLimits) {
     EXPECT_EQ(names.size(), model.dof_names().size());
     for (const Joint& joint : model.joints()) {
       EXPECT_EQ(joint.type, JointType::kRevolute) << joint.name;
-      EXPECT_TRUE(joint.limits.has_position && joint.limits.has_velocity && joint.limits.has_effort) << joint.name;
+      EXPECT_TRUE(joint.limits.has_position && joint.limits.has_velocity && joint.limits.has_effort)
+          << joint.name;
       EXPECT_LT(joint.limits.lower, joint.limits.upper) << joint.name;
       EXPECT_GT(joint.limits.velocity, 0) << joint.name;
       EXPECT_NEAR(joint.axis.norm(), 1.0, 1e-15) << joint.name;

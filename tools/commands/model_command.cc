@@ -31,13 +31,15 @@ std::string FormatLimits(const kinematics::JointLimits& l, kinematics::JointType
   char buffer[160];
   std::string text;
   if (l.has_position) {
-    std::snprintf(buffer, sizeof(buffer), "[%.4g, %.4g] %s", l.lower, l.upper, prismatic ? "m" : "rad");
+    std::snprintf(
+        buffer, sizeof(buffer), "[%.4g, %.4g] %s", l.lower, l.upper, prismatic ? "m" : "rad");
     text += buffer;
   } else {
     text += "unlimited";
   }
   if (l.has_velocity) {
-    std::snprintf(buffer, sizeof(buffer), ", velocity %.4g %s", l.velocity, prismatic ? "m/s" : "rad/s");
+    std::snprintf(
+        buffer, sizeof(buffer), ", velocity %.4g %s", l.velocity, prismatic ? "m/s" : "rad/s");
     text += buffer;
   }
   if (l.has_effort) {
@@ -66,7 +68,8 @@ void PrintSummary(const kinematics::Model& model) {
                 FormatLimits(joint.limits, joint.type).c_str());
   }
   std::vector<std::vector<int>> markers_of_body(model.num_bodies());
-  for (int k = 0; k < model.num_markers(); ++k) markers_of_body[model.markers()[k].body].push_back(k);
+  for (int k = 0; k < model.num_markers(); ++k)
+    markers_of_body[model.markers()[k].body].push_back(k);
   std::printf("bodies: %d\n", model.num_bodies());
   for (int b = 0; b < model.num_bodies(); ++b) {
     const kinematics::Body& body = model.body(b);
@@ -137,14 +140,17 @@ int PrintMarkerPositions(const kinematics::Model& model, const std::string& path
   for (size_t row = 0; row < table.rows.size(); ++row) {
     const std::vector<std::string>& fields = table.rows[row];
     if (!io::ParseDouble(fields[time_column], &times[row])) {
-      return Fail(kName, table.ErrorAt(static_cast<int>(row),
-                                       "bad number '" + fields[time_column] + "' in column 'time'"));
+      return Fail(kName,
+                  table.ErrorAt(static_cast<int>(row),
+                                "bad number '" + fields[time_column] + "' in column 'time'"));
     }
     for (int d = 0; d < model.num_dofs(); ++d) {
       const std::string& text = fields[column_of_dof[d]];
       if (!io::ParseDouble(text, &qs[row][d])) {
-        return Fail(kName, table.ErrorAt(static_cast<int>(row), "bad number '" + text + "' in column '" +
-                                                                    model.dof_names()[d] + "'"));
+        return Fail(
+            kName,
+            table.ErrorAt(static_cast<int>(row),
+                          "bad number '" + text + "' in column '" + model.dof_names()[d] + "'"));
       }
     }
   }
@@ -189,13 +195,14 @@ int RunModel(const std::vector<std::string>& args) {
 
 }  // namespace
 
-WAVEFIT_REGISTER_COMMAND(model,
-                         Command{"model",
-                                 "Load a URDF model (and marker set), print a summary or marker positions",
-                                 "--model=FILE.urdf [--markerset=FILE.csv] [--scale=S] "
-                                 "[--link_scales=CSV] [--q=FILE.csv]",
-                                 __FILE__,
-                                 {"model", "markerset", "scale", "link_scales"},
-                                 &RunModel});
+WAVEFIT_REGISTER_COMMAND(
+    model,
+    Command{"model",
+            "Load a URDF model (and marker set), print a summary or marker positions",
+            "--model=FILE.urdf [--markerset=FILE.csv] [--scale=S] "
+            "[--link_scales=CSV] [--q=FILE.csv]",
+            __FILE__,
+            {"model", "markerset", "scale", "link_scales"},
+            &RunModel});
 
 }  // namespace wavefit::tools
