@@ -39,7 +39,9 @@ function(wavefit_add_test name)
   target_compile_options(${name} PRIVATE ${WAVEFIT_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} wavefit_test_support GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  # Test names carry the executable's name ("io_trc_test.ReadTrc.CrlfLines"), so
+  # `ctest -R io_` selects a folder and `ctest -R trc` a unit.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
     PROPERTIES ENVIRONMENT "WAVEFIT_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
 endfunction()

@@ -49,7 +49,7 @@ SolveOutput SolveFixedBasis(const kinematics::Model& model,
                             const basis::MultiresolutionBasis& basis,
                             const FitOptions& options,
                             Eigen::MatrixXd* coefficients) {
-  residuals::CoefficientLayout layout(basis.num_active(), model.dof_chains());
+  residuals::CoefficientLayout layout(basis.num_active(), LayoutChains(model, options.block_layout));
   layout.FromMatrix(*coefficients);
   std::vector<residuals::FrameBasis> frames(observations.num_frames());
   for (int k = 0; k < observations.num_frames(); ++k) {
@@ -329,6 +329,24 @@ bool FitSequential(const kinematics::Model& model,
 }
 
 }  // namespace
+
+bool ParseBlockLayout(const std::string& text, BlockLayout* layout) {
+  if (text == "function") *layout = BlockLayout::kFunction;
+  else if (text == "chain") *layout = BlockLayout::kChain;
+  else if (text == "dof") *layout = BlockLayout::kDof;
+  else return false;
+  return true;
+}
+
+std::vector<std::vector<int>> LayoutChains(const kinematics::Model& model, BlockLayout layout) {
+  if (layout == BlockLayout::kChain) return model.dof_chains();
+  std::vector<std::vector<int>> chains;
+  for (int dof = 0; dof < model.num_dofs(); ++dof) {
+    if (layout == BlockLayout::kDof || chains.empty()) chains.emplace_back();
+    chains.back().push_back(dof);
+  }
+  return chains;
+}
 
 bool ParseMethod(const std::string& text, Method* method) {
   if (text == "wavelet") *method = Method::kWavelet;

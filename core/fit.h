@@ -23,8 +23,21 @@ enum class Method {
 bool ParseMethod(const std::string& text, Method* method);
 std::string MethodName(Method method);
 
+/// How the coefficients are split into Ceres parameter blocks (see CoefficientLayout).
+enum class BlockLayout {
+  kFunction,  ///< One block per basis function holding every DOF.
+  kChain,     ///< One block per basis function and kinematic chain (the default, measured).
+  kDof,       ///< One block per basis function and DOF.
+};
+bool ParseBlockLayout(const std::string& text, BlockLayout* layout);
+
+/// The DOF partition of a layout for `model`.
+std::vector<std::vector<int>> LayoutChains(const kinematics::Model& model, BlockLayout layout);
+
 struct FitOptions {
   FitOptions();
+
+  BlockLayout block_layout = BlockLayout::kChain;
 
   Method method = Method::kWavelet;
   int degree = 3;            ///< B-spline degree m of the basis (1..5).

@@ -129,7 +129,9 @@ bool WriteFitOutputs(const kinematics::Model& model,
   report["solver_seconds"] = result.solver_seconds;
   report["total_seconds"] = result.total_seconds;
   report["underdetermined_frames"] = result.underdetermined_frames;
+  const char* kLayouts[] = {"function", "chain", "dof"};
   report["options"] = {{"degree", options.degree},
+                       {"block_layout", kLayouts[static_cast<int>(options.block_layout)]},
                        {"coarse_level", options.coarse_level},
                        {"max_level", options.max_level},
                        {"level", options.bspline_level},

@@ -42,6 +42,7 @@ DEFINE_double(parameter_tolerance, 1e-8, "Ceres parameter tolerance.");
 DEFINE_int32(num_threads, 1, "Threads for the kinematics and Ceres.");
 DEFINE_string(robust_loss, "none", "none | huber | cauchy, on each marker residual.");
 DEFINE_double(robust_scale_mm, 20, "Scale of the robust loss, mm.");
+DEFINE_string(block_layout, "chain", "Ceres parameter blocks: chain (per basis function and kinematic chain) | function (all DOFs of a function) | dof.");
 DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
 
 namespace wavefit::tools {
@@ -67,6 +68,10 @@ void RegisterTermFlags() {
 bool OptionsFromFlags(core::FitOptions* options, std::string* error) {
   if (!core::ParseMethod(FLAGS_method, &options->method)) {
     *error = "--method must be wavelet, bspline or sequential, got '" + FLAGS_method + "'";
+    return false;
+  }
+  if (!core::ParseBlockLayout(FLAGS_block_layout, &options->block_layout)) {
+    *error = "--block_layout must be chain, function or dof, got '" + FLAGS_block_layout + "'";
     return false;
   }
   options->degree = FLAGS_degree;
