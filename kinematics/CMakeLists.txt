@@ -1,5 +1,7 @@
 # wavefit::kinematics: twist models (product of exponentials), URDF loading, marker sets (Eigen, urdfdom).
-file(GLOB WAVEFIT_KINEMATICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/*.h
+# Sources are globbed relative to this folder so headers install under include/wavefit/kinematics/.
+file(GLOB WAVEFIT_KINEMATICS_SOURCES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/*.h
   ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.h)
 if(WAVEFIT_KINEMATICS_SOURCES)
   wavefit_add_library(kinematics SOURCES ${WAVEFIT_KINEMATICS_SOURCES} DEPS Eigen3::Eigen wavefit::io)

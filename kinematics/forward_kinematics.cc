@@ -112,7 +112,9 @@ void MarkerPositions(const Model& model,
                      std::vector<Eigen::Vector3d>* p_WM) {
   WAVEFIT_KIN_CHECK(q.size() == model.num_dofs(), "q has the wrong size for the model");
   WAVEFIT_KIN_CHECK(model.num_bodies() > 0, "the model is empty (not loaded)");
-  std::vector<Eigen::Isometry3d> X_WB(model.num_bodies());
+  // Per-thread pose buffer: no allocation per call once it has grown, and no shared state.
+  thread_local std::vector<Eigen::Isometry3d> X_WB;
+  X_WB.resize(model.num_bodies());
   X_WB[0] = BasePose(q.head<3>(), q.segment<3>(3));
   for (int j = 0; j < model.num_joints(); ++j) {
     const Joint& joint = model.joints()[j];

@@ -30,8 +30,8 @@ void ForwardKinematics(const Model& model, const Eigen::VectorXd& q, ModelData* 
 /// @pre ForwardKinematics(model, q, data) was called with the same q.
 void MarkerJacobians(const Model& model, const Eigen::VectorXd& q, ModelData* data);
 
-/// Marker positions only (no scratch kept beyond `p_WM`): the fast path for evaluation and
-/// output. Resizes `p_WM` to model.num_markers().
+/// Marker positions only, without a ModelData: the fast path for evaluation and output.
+/// Resizes `p_WM` to model.num_markers(). Thread-safe (keeps a per-thread pose buffer).
 /// @pre q.size() == model.num_dofs().
 void MarkerPositions(const Model& model,
                      const Eigen::VectorXd& q,
