@@ -86,15 +86,15 @@ void MarkerJacobians(const Model& model, const Eigen::VectorXd& q, ModelData* da
   WAVEFIT_KIN_CHECK(static_cast<int>(data->J_pWM_q.size()) == model.num_markers(),
                     "ModelData was not created from this model");
   const Eigen::Vector3d d = q.segment<3>(3);
-  const Eigen::Matrix3d R_JR = -data->R_WR;  // scratch: -R
+  // -R [p_RM]x J_r = -[R p_RM]x R J_r = [p_WM - d]x (-R J_r): one 3x3 product per marker.
+  const Eigen::Matrix3d minus_R_Jr = -data->R_WR * data->J_r;
   const std::vector<Joint>& joints = model.joints();
   for (int k = 0; k < model.num_markers(); ++k) {
     const Eigen::Vector3d& p_WM = data->p_WM[k];
     const std::vector<int>& dofs = model.marker_dofs(k);
     Eigen::Matrix<double, 3, Eigen::Dynamic>& J = data->J_pWM_q[k];
     // p_WM = R p_RM + d: d/dr = -R [p_RM]x J_r(r), d/dd = I.
-    const Eigen::Vector3d p_RM = data->R_WR.transpose() * (p_WM - d);
-    J.leftCols<3>().noalias() = R_JR * Hat(p_RM) * data->J_r;
+    J.leftCols<3>().noalias() = Hat(p_WM - d) * minus_R_Jr;
     J.middleCols<3>(3).setIdentity();
     for (int c = 6; c < static_cast<int>(dofs.size()); ++c) {
       const int j = dofs[c] - 6;
