@@ -222,7 +222,9 @@ bool FitBatch(const kinematics::Model& model,
       int end = k;
       while (end + 1 < frames && errors.per_frame_rms_m[end + 1] > result->tolerance_m && !stalled[end + 1]) ++end;
       for (int level = basis.coarse_level(); level < basis.max_level(); ++level) {
-        const double half_spacing = 0.5 / (1 << level);
+        // Centres of level-j wavelets are about 2^-j apart: a window one spacing wider on each
+        // side always holds one, however short the bad interval.
+        const double half_spacing = 1.0 / (1 << level);
         int added_here = 0;
         for (int index : basis.WaveletsCenteredIn(level, frame_s[k] - half_spacing, frame_s[end] + half_spacing)) {
           if (basis.ActiveIndex(level, index) >= 0 || banned.count({true, level, index})) continue;

@@ -1,0 +1,110 @@
+#include "core/trajectory.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/io/atomic_file.h"
+
+namespace wavefit::core {
+namespace {
+
+Trajectory RandomBasisTrajectory(std::mt19937* rng) {
+  basis::MultiresolutionBasis basis(3, 3, 6);
+  basis.AddWavelet(3, 2);
+  basis.AddWavelet(4, 7);
+  basis.AddWavelet(5, 20);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixXd c(basis.num_active(), 2);
+  for (int i = 0; i < c.size(); ++i) c.data()[i] = u(*rng);
+  return Trajectory::FromBasis(basis, c, {"a", "b"}, 1.5, 4.0);
+}
+
+TEST(Trajectory, BasisDerivativesAreTimeDerivatives) {
+  std::mt19937 rng(5);
+  const Trajectory trajectory = RandomBasisTrajectory(&rng);
+  const double h = 1e-5;
+  for (double t : {1.7, 2.9, 4.2, 5.3}) {
+    const Eigen::MatrixXd q = trajectory.Evaluate({t - h, t, t + h}, 0);
+    const Eigen::MatrixXd v = trajectory.Evaluate({t - h, t, t + h}, 1);
+    const Eigen::MatrixXd a = trajectory.Evaluate({t}, 2);
+    for (int d = 0; d < 2; ++d) {
+      EXPECT_NEAR(v(1, d), (q(2, d) - q(0, d)) / (2 * h), 1e-6);
+      EXPECT_NEAR(a(0, d), (v(2, d) - v(0, d)) / (2 * h), 1e-5);
+    }
+  }
+}
+
+TEST(Trajectory, SamplesInterpolateWithContinuousDerivatives) {
+  std::vector<double> times;
+  Eigen::MatrixXd samples(30, 1);
+  for (int i = 0; i < 30; ++i) {
+    times.push_back(0.1 * i + 0.01 * (i % 3));  // non-uniform
+    samples(i, 0) = std::sin(times.back());
+  }
+  const Trajectory trajectory = Trajectory::FromSamples(times, samples, {"x"});
+  const Eigen::MatrixXd at_samples = trajectory.Evaluate(times, 0);
+  EXPECT_LT((at_samples - samples).cwiseAbs().maxCoeff(), 1e-12);
+  // Velocity and acceleration are continuous at an interior knot.
+  const double t = times[10], h = 1e-9;
+  for (int derivative : {1, 2}) {
+    const Eigen::MatrixXd sides = trajectory.Evaluate({t - h, t + h}, derivative);
+    EXPECT_NEAR(sides(0, 0), sides(1, 0), 1e-6) << derivative;
+  }
+  // A smooth function is reproduced well between samples (natural spline of sin).
+  EXPECT_NEAR(trajectory.Evaluate({1.234}, 0)(0, 0), std::sin(1.234), 1e-4);
+  EXPECT_NEAR(trajectory.Evaluate({1.234}, 1)(0, 0), std::cos(1.234), 1e-3);
+}
+
+TEST(Trajectory, JsonRoundTripReproducesEvaluation) {
+  std::mt19937 rng(9);
+  const Trajectory trajectory = RandomBasisTrajectory(&rng);
+  const std::string path = ::testing::TempDir() + "coefficients.json";
+  std::string error;
+  ASSERT_TRUE(trajectory.WriteJson(path, &error)) << error;
+  Trajectory read;
+  ASSERT_TRUE(Trajectory::ReadJson(path, &read, &error)) << error;
+  const std::vector<double> times = {1.5, 2.0, 3.3, 5.5};
+  for (int d = 0; d <= 2; ++d) {
+    EXPECT_LT((trajectory.Evaluate(times, d) - read.Evaluate(times, d)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+  EXPECT_EQ(read.dof_names(), trajectory.dof_names());
+
+  const Trajectory sampled = Trajectory::FromSamples({0, 0.5, 1.0}, Eigen::MatrixXd::Identity(3, 3), {"a", "b", "c"});
+  ASSERT_TRUE(sampled.WriteJson(path, &error)) << error;
+  ASSERT_TRUE(Trajectory::ReadJson(path, &read, &error)) << error;
+  EXPECT_LT((sampled.Evaluate({0.25, 0.7}, 1) - read.Evaluate({0.25, 0.7}, 1)).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(Trajectory, ReadJsonRejectsBadFilesWithTheirName) {
+  const std::string path = ::testing::TempDir() + "bad.json";
+  std::string error;
+  Trajectory read;
+  ASSERT_TRUE(io::WriteFileAtomically(path, "{\"format\": 3", &error));
+  EXPECT_FALSE(Trajectory::ReadJson(path, &read, &error));
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  ASSERT_TRUE(io::WriteFileAtomically(path, "{\"format\": \"other\"}", &error));
+  EXPECT_FALSE(Trajectory::ReadJson(path, &read, &error));
+  EXPECT_FALSE(Trajectory::ReadJson(path + ".missing", &read, &error));
+}
+
+TEST(TrajectoryCsv, RoundTripAndErrors) {
+  const std::string path = ::testing::TempDir() + "traj.csv";
+  Eigen::MatrixXd values(2, 2);
+  values << 0.1, -2e-5, 3, 4;
+  std::string error;
+  ASSERT_TRUE(WriteTrajectoryCsv(path, {"a", "b"}, {0, 0.5}, values, &error)) << error;
+  std::vector<std::string> names;
+  std::vector<double> times;
+  Eigen::MatrixXd read;
+  ASSERT_TRUE(ReadTrajectoryCsv(path, &names, &times, &read, &error)) << error;
+  EXPECT_EQ(names, (std::vector<std::string>{"a", "b"}));
+  EXPECT_LT((read - values).cwiseAbs().maxCoeff(), 1e-12);
+  ASSERT_TRUE(io::WriteFileAtomically(path, "time,a\n0,x\n", &error));
+  EXPECT_FALSE(ReadTrajectoryCsv(path, &names, &times, &read, &error));
+  EXPECT_NE(error.find(path + ":2:"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace wavefit::core
