@@ -25,6 +25,9 @@ constexpr double kPelvisHeight = 0.93;  // m
 constexpr double kYawLimit = 60 * kDeg, kYawAmplitude = 30 * kDeg;
 constexpr double kTiltLimit = 10 * kDeg, kTiltAmplitude = 5 * kDeg;
 constexpr double kSway = 0.2, kHeightSway = 0.02, kMaxWalkSpeed = 0.5;  // m, m, m/s
+// The walk d = v T sin(t / T) starts at speed v and turns back after pi T / 2 s, so a long clip
+// stays within +-5 m of the origin (a capture volume) instead of drifting away.
+constexpr double kWalkTime = 10.0;  // s
 
 // One stream per stage, so that e.g. the noise level does not change the gaps. The deviates are
 // computed here (not by <random>'s distributions, whose algorithms the standard leaves open), so a
@@ -127,7 +130,8 @@ std::string Number(double value) {
 
 bool HasSideToken(const std::string& name) {
   std::string lower = name;
-  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(
+      lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
   std::stringstream stream(lower);
   std::string token;
   while (std::getline(stream, token, '_')) {
@@ -175,7 +179,10 @@ Json OptionsJson(const SynthOptions& o) {
 }
 
 // Corruption stages 1-5 of the header, recorded in `description`.
-void Corrupt(const kinematics::Model& model, const SynthOptions& options, SynthCapture* capture, Json* description) {
+void Corrupt(const kinematics::Model& model,
+             const SynthOptions& options,
+             SynthCapture* capture,
+             Json* description) {
   io::MarkerData& data = capture->markers;
   const int frames = data.num_frames();
   const int num_markers = data.num_markers();
@@ -198,13 +205,15 @@ void Corrupt(const kinematics::Model& model, const SynthOptions& options, SynthC
   }
   (*description)["noise"] = {
       {"sd_mm", options.noise_mm},
-      {"measured_rms_mm", frames > 0 ? 1e3 * std::sqrt(sum_squares / (3.0 * frames * num_markers)) : 0.0}};
+      {"measured_rms_mm",
+       frames > 0 ? 1e3 * std::sqrt(sum_squares / (3.0 * frames * num_markers)) : 0.0}};
 
   // 2. Label swaps.
   Json swaps = Json::array();
   if (options.label_swaps > 0 && num_markers >= 2) {
     Random random(options.seed, kSwaps);
-    const int length = std::min(frames, std::max(1, static_cast<int>(std::lround(options.swap_s * rate))));
+    const int length =
+        std::min(frames, std::max(1, static_cast<int>(std::lround(options.swap_s * rate))));
     for (int s = 0; s < options.label_swaps; ++s) {
       const int start = random.Index(frames - length + 1);
       const int a = random.Index(num_markers);
@@ -216,7 +225,8 @@ void Corrupt(const kinematics::Model& model, const SynthOptions& options, SynthC
         const double distance = (clean[index(middle, m)] - clean[index(middle, a)]).norm();
         if (b < 0 || distance < best) b = m, best = distance;
       }
-      for (int f = start; f < start + length; ++f) std::swap(data.positions[index(f, a)], data.positions[index(f, b)]);
+      for (int f = start; f < start + length; ++f)
+        std::swap(data.positions[index(f, a)], data.positions[index(f, b)]);
       swaps.push_back({{"markers", {data.names[a], data.names[b]}},
                        {"start", start},
                        {"end", start + length},
@@ -239,7 +249,8 @@ void Corrupt(const kinematics::Model& model, const SynthOptions& options, SynthC
         if (cursor >= frames) break;
         const int start = static_cast<int>(std::floor(cursor));
         const int length = std::max(1, static_cast<int>(std::lround(std::min(length_frames, 1e9))));
-        const int end = static_cast<int>(std::min<long long>(frames, static_cast<long long>(start) + length));
+        const int end =
+            static_cast<int>(std::min<long long>(frames, static_cast<long long>(start) + length));
         for (int f = start; f < end; ++f) data.visible[index(f, m)] = 0;
         list.push_back({start, end});
         ++num_gaps;
@@ -257,7 +268,8 @@ void Corrupt(const kinematics::Model& model, const SynthOptions& options, SynthC
       if (!limb.markers.empty()) limbs.push_back(std::move(limb));
     }
     Random random(options.seed, kDropouts);
-    const int length = std::min(frames, std::max(1, static_cast<int>(std::lround(options.dropout_s * rate))));
+    const int length =
+        std::min(frames, std::max(1, static_cast<int>(std::lround(options.dropout_s * rate))));
     for (int d = 0; d < options.limb_dropouts && !limbs.empty(); ++d) {
       const SynthLimb& limb = limbs[random.Index(static_cast<int>(limbs.size()))];
       const int start = random.Index(frames - length + 1);
@@ -266,7 +278,8 @@ void Corrupt(const kinematics::Model& model, const SynthOptions& options, SynthC
         names.push_back(data.names[m]);
         for (int f = start; f < start + length; ++f) data.visible[index(f, m)] = 0;
       }
-      dropouts.push_back({{"limb", limb.name}, {"markers", names}, {"start", start}, {"end", start + length}});
+      dropouts.push_back(
+          {{"limb", limb.name}, {"markers", names}, {"start", start}, {"end", start + length}});
     }
   }
 
@@ -277,12 +290,14 @@ void Corrupt(const kinematics::Model& model, const SynthOptions& options, SynthC
     for (size_t i = 0; i < data.visible.size(); ++i) {
       if (data.visible[i]) candidates.push_back(i);
     }
-    const size_t count = std::min(candidates.size(),
-                                  static_cast<size_t>(std::llround(options.outlier_fraction * candidates.size())));
+    const size_t count =
+        std::min(candidates.size(),
+                 static_cast<size_t>(std::llround(options.outlier_fraction * candidates.size())));
     Random random(options.seed, kOutliers);
     std::vector<size_t> chosen;
     for (size_t k = 0; k < count; ++k) {  // partial Fisher-Yates
-      const size_t j = k + static_cast<size_t>(random.Index(static_cast<int>(candidates.size() - k)));
+      const size_t j =
+          k + static_cast<size_t>(random.Index(static_cast<int>(candidates.size() - k)));
       std::swap(candidates[k], candidates[j]);
       chosen.push_back(candidates[k]);
     }
@@ -309,7 +324,9 @@ void Corrupt(const kinematics::Model& model, const SynthOptions& options, SynthC
     }
   }
   (*description)["visible_fraction"] =
-      data.visible.empty() ? 1.0 : static_cast<double>(visible) / static_cast<double>(data.visible.size());
+      data.visible.empty()
+          ? 1.0
+          : static_cast<double>(visible) / static_cast<double>(data.visible.size());
   (*description)["num_gaps"] = num_gaps;
   (*description)["gaps"] = std::move(gaps);
   (*description)["dropouts"] = std::move(dropouts);
@@ -317,7 +334,9 @@ void Corrupt(const kinematics::Model& model, const SynthOptions& options, SynthC
   (*description)["swaps"] = std::move(swaps);
 }
 
-Json BaseDescription(const kinematics::Model& model, const SynthOptions& options, const SynthCapture& capture) {
+Json BaseDescription(const kinematics::Model& model,
+                     const SynthOptions& options,
+                     const SynthCapture& capture) {
   Json j;
   j["generator"] = "wavefit synth";
   j["model"] = model.source().empty() ? model.name() : model.source();
@@ -336,11 +355,14 @@ Json BaseDescription(const kinematics::Model& model, const SynthOptions& options
 bool SynthOptions::IsValid(std::string* error) const {
   auto positive = [&](const char* name, double value, double max) {
     if (std::isfinite(value) && value > 0 && value <= max) return true;
-    return Fail(error, std::string(name) + " must be > 0 and <= " + Number(max) + ", got " + Number(value));
+    return Fail(
+        error, std::string(name) + " must be > 0 and <= " + Number(max) + ", got " + Number(value));
   };
   auto in_range = [&](const char* name, double value, double lo, double hi) {
     if (std::isfinite(value) && value >= lo && value <= hi) return true;
-    return Fail(error, std::string(name) + " must be in [" + Number(lo) + ", " + Number(hi) + "], got " + Number(value));
+    return Fail(error,
+                std::string(name) + " must be in [" + Number(lo) + ", " + Number(hi) + "], got " +
+                    Number(value));
   };
   auto count = [&](const char* name, int value) {
     if (value >= 0 && value <= 100000) return true;
@@ -348,13 +370,17 @@ bool SynthOptions::IsValid(std::string* error) const {
   };
   if (!positive("duration_s", duration_s, 1e6) || !positive("rate_hz", rate_hz, 1e5)) return false;
   if (duration_s * rate_hz > 1e7) {
-    return Fail(error, "duration_s * rate_hz must be <= 1e7 frames, got " + Number(duration_s * rate_hz));
+    return Fail(error,
+                "duration_s * rate_hz must be <= 1e7 frames, got " + Number(duration_s * rate_hz));
   }
   return positive("bandwidth_hz", bandwidth_hz, 1e4) && in_range("amplitude", amplitude, 0, 1) &&
-         count("fast_movements", fast_movements) && positive("fast_duration_s", fast_duration_s, 1e6) &&
-         in_range("noise_mm", noise_mm, 0, 1e6) && in_range("occlusion_rate", occlusion_rate, 0, 1e4) &&
+         count("fast_movements", fast_movements) &&
+         positive("fast_duration_s", fast_duration_s, 1e6) &&
+         in_range("noise_mm", noise_mm, 0, 1e6) &&
+         in_range("occlusion_rate", occlusion_rate, 0, 1e4) &&
          positive("gap_mean_s", gap_mean_s, 1e6) && count("limb_dropouts", limb_dropouts) &&
-         positive("dropout_s", dropout_s, 1e6) && in_range("outlier_fraction", outlier_fraction, 0, 1) &&
+         positive("dropout_s", dropout_s, 1e6) &&
+         in_range("outlier_fraction", outlier_fraction, 0, 1) &&
          in_range("outlier_mm", outlier_mm, 0, 1e6) && count("label_swaps", label_swaps) &&
          positive("swap_s", swap_s, 1e6);
 }
@@ -374,7 +400,8 @@ std::vector<SynthLimb> FindSynthLimbs(const kinematics::Model& model) {
     }
   }
   if (!any) {  // no side names: one limb per child joint of the root
-    for (int b = 1; b < num_bodies; ++b) top[b] = model.body(b).parent == 0 ? b : top[model.body(b).parent];
+    for (int b = 1; b < num_bodies; ++b)
+      top[b] = model.body(b).parent == 0 ? b : top[model.body(b).parent];
   }
   std::vector<SynthLimb> limbs;
   std::vector<int> limb_of(num_bodies, -1);
@@ -385,7 +412,8 @@ std::vector<SynthLimb> FindSynthLimbs(const kinematics::Model& model) {
     }
   }
   for (int b = 1; b < num_bodies; ++b) {
-    if (top[b] >= 0 && model.body(b).joint >= 0) limbs[limb_of[top[b]]].dofs.push_back(model.joint(model.body(b).joint).dof);
+    if (top[b] >= 0 && model.body(b).joint >= 0)
+      limbs[limb_of[top[b]]].dofs.push_back(model.joint(model.body(b).joint).dof);
   }
   for (int m = 0; m < model.num_markers(); ++m) {
     const int b = model.markers()[m].body;
@@ -409,10 +437,12 @@ bool SynthesizeCapture(const kinematics::Model& model,
   Random random(options.seed, kMotion);
   const double base_bandwidth = std::min(options.bandwidth_hz, 0.5);
   std::vector<Signal> signals(num_dofs);
-  for (int d = 0; d < num_dofs; ++d) signals[d].Draw(d < 6 ? base_bandwidth : options.bandwidth_hz, &random);
+  for (int d = 0; d < num_dofs; ++d)
+    signals[d].Draw(d < 6 ? base_bandwidth : options.bandwidth_hz, &random);
   const double walk_speed = random.Uniform(0, kMaxWalkSpeed);
   const double walk_direction = random.Uniform(0, 2 * kPi);
-  const double velocity[2] = {walk_speed * std::cos(walk_direction), walk_speed * std::sin(walk_direction)};
+  const double velocity[2] = {walk_speed * std::cos(walk_direction),
+                              walk_speed * std::sin(walk_direction)};
 
   // Per DOF: amplitude of x and the squashing into the range.
   std::vector<double> amplitude(num_dofs);
@@ -441,15 +471,17 @@ bool SynthesizeCapture(const kinematics::Model& model,
 
   // Fast movements on limb joints with room to move.
   std::vector<int> candidates;
-  for (const SynthLimb& limb : FindSynthLimbs(model)) candidates.insert(candidates.end(), limb.dofs.begin(), limb.dofs.end());
+  for (const SynthLimb& limb : FindSynthLimbs(model))
+    candidates.insert(candidates.end(), limb.dofs.begin(), limb.dofs.end());
   if (candidates.empty()) {
     for (int d = 6; d < num_dofs; ++d) candidates.push_back(d);
   }
   std::sort(candidates.begin(), candidates.end());
-  candidates.erase(std::remove_if(candidates.begin(),
-                                  candidates.end(),
-                                  [&](int d) { return amplitude[d] == 0 && model.dof_limits(d).has_position; }),
-                   candidates.end());
+  candidates.erase(
+      std::remove_if(candidates.begin(),
+                     candidates.end(),
+                     [&](int d) { return amplitude[d] == 0 && model.dof_limits(d).has_position; }),
+      candidates.end());
   std::vector<FastMovement> fast;
   Json fast_json = Json::array();
   const double duration = (frames - 1) / options.rate_hz;
@@ -459,7 +491,10 @@ bool SynthesizeCapture(const kinematics::Model& model,
     const double start = random.Uniform(0, duration - length);
     const double height = squash[dof].room_up >= squash[dof].room_down ? kFastHeight : -kFastHeight;
     fast.push_back(FastMovement{dof, start, length, height});
-    fast_json.push_back({{"dof", model.dof_names()[dof]}, {"start_s", start}, {"duration_s", length}, {"height", height}});
+    fast_json.push_back({{"dof", model.dof_names()[dof]},
+                         {"start_s", start},
+                         {"duration_s", length},
+                         {"height", height}});
   }
 
   capture->truth.resize(frames, num_dofs);
@@ -474,9 +509,9 @@ bool SynthesizeCapture(const kinematics::Model& model,
         if (movement.dof == d) movement.Evaluate(t, &x, &dx);
       }
       double q, dq;
-      if (d == 3 || d == 4) {  // walk + sway
-        q = velocity[d - 3] * t + x;
-        dq = velocity[d - 3] + dx;
+      if (d == 3 || d == 4) {  // walk (back and forth, within +-kWalkTime * speed) + sway
+        q = velocity[d - 3] * kWalkTime * std::sin(t / kWalkTime) + x;
+        dq = velocity[d - 3] * std::cos(t / kWalkTime) + dx;
       } else if (d == 5) {
         q = kPelvisHeight + x;
         dq = dx;
@@ -496,7 +531,7 @@ bool SynthesizeCapture(const kinematics::Model& model,
   MarkersFromTruth(model, capture);
   Json description = BaseDescription(model, options, *capture);
   description["truth"] = "random";
-  description["walk_velocity_m_s"] = {velocity[0], velocity[1]};
+  description["walk_initial_velocity_m_s"] = {velocity[0], velocity[1]};
   description["fast_movements"] = std::move(fast_json);
   Corrupt(model, options, capture, &description);
   capture->description_json = description.dump(2);
@@ -512,19 +547,23 @@ bool SynthesizeFromTrajectory(const kinematics::Model& model,
   if (!options.IsValid(error)) return false;
   if (model.num_markers() == 0) return Fail(error, "the model has no markers (load a marker set)");
   const int frames = static_cast<int>(times.size());
-  if (frames < 2) return Fail(error, "the trajectory needs at least 2 frames, got " + std::to_string(frames));
+  if (frames < 2)
+    return Fail(error, "the trajectory needs at least 2 frames, got " + std::to_string(frames));
   if (truth.rows() != frames || truth.cols() != model.num_dofs()) {
-    return Fail(error, "the trajectory is " + std::to_string(truth.rows()) + " x " + std::to_string(truth.cols()) +
-                           ", expected " + std::to_string(frames) + " frames x " + std::to_string(model.num_dofs()) +
-                           " DOFs");
+    return Fail(error,
+                "the trajectory is " + std::to_string(truth.rows()) + " x " +
+                    std::to_string(truth.cols()) + ", expected " + std::to_string(frames) +
+                    " frames x " + std::to_string(model.num_dofs()) + " DOFs");
   }
   if (!truth.allFinite()) return Fail(error, "the trajectory has a value that is not finite");
   const double step = (times.back() - times.front()) / (frames - 1);
-  if (!std::isfinite(step) || !(step > 0)) return Fail(error, "the trajectory's times must increase");
+  if (!std::isfinite(step) || !(step > 0))
+    return Fail(error, "the trajectory's times must increase");
   for (int f = 0; f < frames; ++f) {
     if (!std::isfinite(times[f]) || std::abs(times[f] - (times.front() + f * step)) > 1e-6 * step) {
-      return Fail(error, "the trajectory's times must be evenly spaced (frame " + std::to_string(f) + " at " +
-                             Number(times[f]) + " s)");
+      return Fail(error,
+                  "the trajectory's times must be evenly spaced (frame " + std::to_string(f) +
+                      " at " + Number(times[f]) + " s)");
     }
   }
   *capture = SynthCapture();
@@ -549,13 +588,16 @@ bool WriteSynthCapture(const std::string& directory,
                        const kinematics::Model& model,
                        const SynthCapture& capture,
                        std::string* error) {
-  if (capture.truth.cols() != model.num_dofs() || capture.truth.rows() != static_cast<int>(capture.times.size())) {
+  if (capture.truth.cols() != model.num_dofs() ||
+      capture.truth.rows() != static_cast<int>(capture.times.size())) {
     return Fail(error, directory + ": the capture does not match the model's DOFs");
   }
   if (!io::MakeDirectories(directory, error)) return false;
-  const std::string prefix = directory.empty() || directory.back() == '/' ? directory : directory + "/";
+  const std::string prefix =
+      directory.empty() || directory.back() == '/' ? directory : directory + "/";
   return io::WriteTrc(prefix + "markers.trc", capture.markers, error) &&
-         WriteTrajectoryCsv(prefix + "truth.csv", model.dof_names(), capture.times, capture.truth, error) &&
+         WriteTrajectoryCsv(
+             prefix + "truth.csv", model.dof_names(), capture.times, capture.truth, error) &&
          io::WriteFileAtomically(prefix + "synth.json", capture.description_json + "\n", error);
 }
 

@@ -17,8 +17,9 @@
 //    as knees and elbows flex positive. q therefore never leaves (lower, upper).
 //    Joints without position limits use +-1 rad around 0.
 //  - base: yaw within +-60 deg, roll/pitch within +-10 deg (same squashing, |r| < 62 deg), a
-//    slow walk (random direction, 0 - 0.5 m/s) plus +-0.2 m of slow sway in x/y, pelvis height
-//    0.93 m +- 2 cm. The base uses frequencies up to min(bandwidth_hz, 0.5 Hz).
+//    slow walk v T sin(t / T), T = 10 s (random direction, initial speed 0 - 0.5 m/s, so within
+//    +-5 m of the origin) plus 0.2 m (amplitude) of slow sway in x/y, pelvis height
+//    0.93 m + 2 cm s(t). The base uses frequencies up to min(bandwidth_hz, 0.5 Hz).
 // truth_velocity is the analytic derivative of all this.
 //
 // Randomness: std::mt19937 seeded by std::seed_seq{seed, stage} for each stage (motion, noise,
@@ -52,8 +53,8 @@
 namespace wavefit::core {
 
 struct SynthOptions {
-  double duration_s = 5.0;  ///< Clip length, s: frames = floor(duration_s * rate_hz) + 1.
-  double rate_hz = 60.0;    ///< Frame rate, Hz.
+  double duration_s = 5.0;    ///< Clip length, s: frames = floor(duration_s * rate_hz) + 1.
+  double rate_hz = 60.0;      ///< Frame rate, Hz.
   double bandwidth_hz = 1.0;  ///< Highest frequency of the smooth random joint motion, Hz.
   /// Fraction of each joint's half-range used by the random motion (peak of an equivalent
   /// sine), around the centre described above. In [0, 1].

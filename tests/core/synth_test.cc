@@ -1,6 +1,7 @@
 #include "core/synth.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -8,7 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-#include <unistd.h>
 
 #include "core/io/trc.h"
 #include "core/trajectory.h"
@@ -62,7 +62,8 @@ double MaxFkError(const kinematics::Model& model, const SynthCapture& capture) {
 }
 
 std::string TempDir(const std::string& name) {
-  std::string dir = ::testing::TempDir() + "wavefit_synth_" + name + "_" + std::to_string(::getpid());
+  std::string dir =
+      ::testing::TempDir() + "wavefit_synth_" + name + "_" + std::to_string(::getpid());
   std::system(("rm -rf '" + dir + "'").c_str());
   return dir;
 }
@@ -107,9 +108,14 @@ TEST(Synth, SameSeedIsBitIdenticalAndOtherSeedDiffers) {
   const SynthCapture a = Synthesize(options), b = Synthesize(options);
   ASSERT_EQ(a.markers.positions.size(), b.markers.positions.size());
   EXPECT_EQ(0, std::memcmp(a.truth.data(), b.truth.data(), sizeof(double) * a.truth.size()));
-  EXPECT_EQ(0, std::memcmp(a.truth_velocity.data(), b.truth_velocity.data(), sizeof(double) * a.truth.size()));
+  EXPECT_EQ(0,
+            std::memcmp(
+                a.truth_velocity.data(), b.truth_velocity.data(), sizeof(double) * a.truth.size()));
   for (size_t i = 0; i < a.markers.positions.size(); ++i) {
-    ASSERT_EQ(0, std::memcmp(a.markers.positions[i].data(), b.markers.positions[i].data(), 3 * sizeof(double)));
+    ASSERT_EQ(
+        0,
+        std::memcmp(
+            a.markers.positions[i].data(), b.markers.positions[i].data(), 3 * sizeof(double)));
   }
   EXPECT_EQ(a.markers.visible, b.markers.visible);
   EXPECT_EQ(a.description_json, b.description_json);
@@ -135,12 +141,12 @@ TEST(Synth, TruthStaysInsideLimitsAndBaseIsPlausible) {
   for (uint32_t seed = 1; seed <= 5; ++seed) {
     SynthOptions options;
     options.seed = seed;
-    options.duration_s = 20;
+    options.duration_s = 60;
     options.amplitude = 1.0;  // hardest case: full range
     options.fast_movements = 10;
     const SynthCapture capture = Synthesize(options);
     ASSERT_EQ(capture.truth.cols(), model.num_dofs());
-    ASSERT_EQ(capture.truth.rows(), 20 * 60 + 1);
+    ASSERT_EQ(capture.truth.rows(), 60 * 60 + 1);
     for (int f = 0; f < capture.truth.rows(); ++f) {
       for (int d = 6; d < model.num_dofs(); ++d) {
         const auto& limits = model.dof_limits(d);
@@ -153,6 +159,7 @@ TEST(Synth, TruthStaysInsideLimitsAndBaseIsPlausible) {
       ASSERT_LT(std::abs(r.x()), 10 * M_PI / 180);
       ASSERT_LT(std::abs(r.y()), 10 * M_PI / 180);
       ASSERT_NEAR(capture.truth(f, 5), 0.93, 0.06);
+      ASSERT_LT(capture.truth.row(f).segment<2>(3).norm(), 6.0);  // walks stay in a capture volume
     }
   }
 }
@@ -163,7 +170,8 @@ TEST(Synth, DefaultMotionIsSmoothAndKneesElbowsFlexPositive) {
   options.duration_s = 30;
   options.fast_movements = 0;
   const SynthCapture capture = Synthesize(options);
-  for (const char* name : {"l_knee_flexion", "r_knee_flexion", "l_elbow_flexion", "r_elbow_flexion"}) {
+  for (const char* name :
+       {"l_knee_flexion", "r_knee_flexion", "l_elbow_flexion", "r_elbow_flexion"}) {
     const int d = model.FindDof(name);
     EXPECT_GT(capture.truth.col(d).mean(), 0.1) << name;
   }
@@ -185,7 +193,8 @@ TEST(Synth, VelocityIsTheDerivativeOfTheTruth) {
   double worst = 0;
   int worst_dof = 0, worst_frame = 0;
   for (int f = 1; f + 1 < capture.truth.rows(); ++f) {
-    const Eigen::RowVectorXd central = (capture.truth.row(f + 1) - capture.truth.row(f - 1)) / (2 * h);
+    const Eigen::RowVectorXd central =
+        (capture.truth.row(f + 1) - capture.truth.row(f - 1)) / (2 * h);
     Eigen::Index dof;
     const double e = (central - capture.truth_velocity.row(f)).cwiseAbs().maxCoeff(&dof);
     if (e > worst) {
@@ -194,8 +203,8 @@ TEST(Synth, VelocityIsTheDerivativeOfTheTruth) {
       worst_frame = f;
     }
   }
-  SCOPED_TRACE(Performer().dof_names()[worst_dof] + " frame " + std::to_string(worst_frame) + " velocity " +
-               std::to_string(capture.truth_velocity(worst_frame, worst_dof)));
+  SCOPED_TRACE(Performer().dof_names()[worst_dof] + " frame " + std::to_string(worst_frame) +
+               " velocity " + std::to_string(capture.truth_velocity(worst_frame, worst_dof)));
   // O(h^2 q'''): q''' reaches ~1e5 rad/s^3 where a 12 rad/s knee bump crosses into the tight
   // squashing near the knee's lower limit.
   EXPECT_LT(worst, 1e-3);
@@ -247,13 +256,14 @@ TEST(Synth, OcclusionGapsAreWhereTheJsonSaysAndNearTheExpectedFraction) {
     for (const auto& gap : json["gaps"][data.names[m]]) {
       const int start = gap[0], end = gap[1];
       ASSERT_LT(start, end);
-      for (int f = start; f < end; ++f) expected[static_cast<size_t>(f) * data.num_markers() + m] = 0;
+      for (int f = start; f < end; ++f)
+        expected[static_cast<size_t>(f) * data.num_markers() + m] = 0;
       ++gaps;
     }
   }
   EXPECT_EQ(data.visible, expected);
-  const double fraction =
-      std::count(data.visible.begin(), data.visible.end(), 1) / static_cast<double>(data.visible.size());
+  const double fraction = std::count(data.visible.begin(), data.visible.end(), 1) /
+                          static_cast<double>(data.visible.size());
   EXPECT_NEAR(fraction, 1.0 / (1.0 + 0.5 * 0.2), 0.01);
   EXPECT_NEAR(json["visible_fraction"].get<double>(), fraction, 1e-12);
   // 41 markers x 120 s x ~0.5 gaps per visible second.
@@ -272,7 +282,8 @@ TEST(Synth, LimbsOfThePerformerAreTheArmsAndLegs) {
   for (const auto& limb : limbs) names.insert(limb.name);
   EXPECT_EQ(names, (std::set<std::string>{"l_shoulder_1", "r_shoulder_1", "l_hip_1", "r_hip_1"}));
   for (const auto& limb : limbs) {
-    EXPECT_EQ(limb.dofs.size(), limb.name.find("shoulder") != std::string::npos ? 7u : 6u) << limb.name;
+    EXPECT_EQ(limb.dofs.size(), limb.name.find("shoulder") != std::string::npos ? 7u : 6u)
+        << limb.name;
     for (int m : limb.markers) {
       const std::string& marker = Performer().markers()[m].name;
       EXPECT_EQ(marker[0], limb.name[0] == 'l' ? 'L' : 'R') << marker;
@@ -334,7 +345,8 @@ TEST(Synth, OutliersAndSwapsAreRecorded) {
   }
   for (const auto& outlier : json["outliers"]) {
     const size_t i = outlier["frame"].get<int>() * 41 + data.MarkerIndex(outlier["marker"]);
-    const Eigen::Vector3d offset(outlier["offset_m"][0], outlier["offset_m"][1], outlier["offset_m"][2]);
+    const Eigen::Vector3d offset(
+        outlier["offset_m"][0], outlier["offset_m"][1], outlier["offset_m"][2]);
     EXPECT_NEAR(offset.norm(), 0.05, 1e-12);
     if (!changed[i]) {
       EXPECT_LT((data.positions[i] - clean.markers.positions[i] - offset).norm(), 1e-12);
@@ -373,10 +385,11 @@ TEST(Synth, FromTrajectoryRoundTripsThroughTheTruthCsv) {
   EXPECT_LT(worst, 1e-7);
   // Spline derivative of the samples against the analytic velocity (60 Hz, 1 Hz motion).
   const int inner = original.truth.rows() - 20;
-  EXPECT_LT((again.truth_velocity.middleRows(10, inner) - original.truth_velocity.middleRows(10, inner))
-                .cwiseAbs()
-                .maxCoeff(),
-            0.05);
+  EXPECT_LT(
+      (again.truth_velocity.middleRows(10, inner) - original.truth_velocity.middleRows(10, inner))
+          .cwiseAbs()
+          .maxCoeff(),
+      0.05);
   // The TRC reads back to 1e-6 m (mm with 6 decimals).
   io::MarkerData trc;
   ASSERT_TRUE(io::ReadTrc(dir + "/markers.trc", &trc, &error)) << error;
@@ -392,9 +405,12 @@ TEST(Synth, FromTrajectoryRejectsBadInput) {
   const kinematics::Model& model = Performer();
   SynthCapture capture;
   std::string error;
-  EXPECT_FALSE(SynthesizeFromTrajectory(model, {0.0}, Eigen::MatrixXd::Zero(1, 38), {}, &capture, &error));
-  EXPECT_FALSE(SynthesizeFromTrajectory(model, {0.0, 0.1}, Eigen::MatrixXd::Zero(2, 37), {}, &capture, &error));
-  EXPECT_FALSE(SynthesizeFromTrajectory(model, {0.0, 0.1, 0.3}, Eigen::MatrixXd::Zero(3, 38), {}, &capture, &error));
+  EXPECT_FALSE(
+      SynthesizeFromTrajectory(model, {0.0}, Eigen::MatrixXd::Zero(1, 38), {}, &capture, &error));
+  EXPECT_FALSE(SynthesizeFromTrajectory(
+      model, {0.0, 0.1}, Eigen::MatrixXd::Zero(2, 37), {}, &capture, &error));
+  EXPECT_FALSE(SynthesizeFromTrajectory(
+      model, {0.0, 0.1, 0.3}, Eigen::MatrixXd::Zero(3, 38), {}, &capture, &error));
   EXPECT_NE(error.find("evenly spaced"), std::string::npos) << error;
   Eigen::MatrixXd nan = Eigen::MatrixXd::Zero(2, 38);
   nan(1, 3) = std::nan("");
@@ -411,9 +427,10 @@ std::string ModelFlags() {
 
 TEST(SynthCommand, WritesTheThreeFilesAndASummaryLine) {
   const std::string dir = TempDir("cli");
-  const auto result = RunWavefit("synth " + ModelFlags() + " --out=" + dir +
-                                 " --duration=2 --synth_rate=100 --noise_mm=1 --occlusion_rate=0.5 --limb_dropouts=1 "
-                                 "--seed=7");
+  const auto result = RunWavefit(
+      "synth " + ModelFlags() + " --out=" + dir +
+      " --duration=2 --synth_rate=100 --noise_mm=1 --occlusion_rate=0.5 --limb_dropouts=1 "
+      "--seed=7");
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_EQ(testing::CountLines(result.output), 1) << result.output;
   EXPECT_NE(result.output.find("201 frames"), std::string::npos) << result.output;
@@ -433,18 +450,22 @@ TEST(SynthCommand, WritesTheThreeFilesAndASummaryLine) {
   std::string error;
   ASSERT_TRUE(WriteSynthCapture(lib_dir, Performer(), capture, &error)) << error;
   EXPECT_EQ(ReadText(dir + "/truth.csv"), ReadText(lib_dir + "/truth.csv"));
-  const std::string cli_trc = ReadText(dir + "/markers.trc"), lib_trc = ReadText(lib_dir + "/markers.trc");
-  EXPECT_EQ(cli_trc.substr(cli_trc.find('\n')), lib_trc.substr(lib_trc.find('\n')));  // line 1 names the file
+  const std::string cli_trc = ReadText(dir + "/markers.trc"),
+                    lib_trc = ReadText(lib_dir + "/markers.trc");
+  EXPECT_EQ(cli_trc.substr(cli_trc.find('\n')),
+            lib_trc.substr(lib_trc.find('\n')));  // line 1 names the file
 
   // --truth: the written truth back in gives the noise-free markers of that truth.
   const std::string again = TempDir("cli_truth");
-  const auto from_truth = RunWavefit("synth " + ModelFlags() + " --out=" + again + " --truth=" + dir + "/truth.csv");
+  const auto from_truth =
+      RunWavefit("synth " + ModelFlags() + " --out=" + again + " --truth=" + dir + "/truth.csv");
   ASSERT_EQ(from_truth.exit_code, 0) << from_truth.output;
   EXPECT_EQ(ReadText(again + "/truth.csv"), ReadText(dir + "/truth.csv"));
   io::MarkerData trc;
   ASSERT_TRUE(io::ReadTrc(again + "/markers.trc", &trc, &error)) << error;
   EXPECT_EQ(trc.num_frames(), 201);
-  EXPECT_EQ(std::count(trc.visible.begin(), trc.visible.end(), 1), static_cast<long>(trc.visible.size()));
+  EXPECT_EQ(std::count(trc.visible.begin(), trc.visible.end(), 1),
+            static_cast<long>(trc.visible.size()));
 }
 
 TEST(SynthCommand, BadFlagsFailWithOneLineNamingTheFlagAndWriteNothing) {
