@@ -10,8 +10,8 @@
 //    [0.1, 1] * bandwidth_hz, phi_k uniform (RMS 1/sqrt(2), like one unit sine);
 //  - plus `fast_movements` bumps h sin^4(pi (t - t0) / fast_duration_s) on random limb joints
 //    (|h| = 0.8 rad towards the side of the range with more room; C^3 at their ends);
-//  - x = amplitude * half_range * s(t) + bumps, mapped into the joint range by the C^2 (in fact
-//    C-infinity away from 0, C^2 at 0) squashing q = c + d tanh(x / d), d = the room between the
+//  - x = amplitude * half_range * s(t) + bumps, mapped into the joint range by the squashing
+//    q = c + d tanh(x / d) (C-infinity except at x = 0, where it is C^2), d = the room between the
 //    centre c and the limit (minus a 2 % margin) on the side x points to. The centre c is 0 (a
 //    standing pose) clamped into [lower + 10 % of range, upper - 10 %], so one-sided joints such
 //    as knees and elbows flex positive. q therefore never leaves (lower, upper).

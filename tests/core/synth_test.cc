@@ -494,5 +494,42 @@ TEST(SynthCommand, BadFlagsFailWithOneLineNamingTheFlagAndWriteNothing) {
   EXPECT_FALSE(testing::FileExists(dir));
 }
 
+TEST(Synth, LimbsOfTheShippedRobotsAreTwoArmsAndTwoLegs) {
+  for (const char* path : {"configs/robots/unitree_g1/g1_29dof.urdf",
+                           "configs/robots/unitree_h1/h1.urdf",
+                           "configs/robots/pal_talos/talos_reduced.urdf",
+                           "configs/robots/bd_atlas/atlas_minimal_contact.urdf"}) {
+    kinematics::Model model;
+    std::string error;
+    ASSERT_TRUE(kinematics::LoadUrdf(testing::SourcePath(path), &model, &error)) << error;
+    const std::vector<SynthLimb> limbs = FindSynthLimbs(model);
+    ASSERT_EQ(limbs.size(), 4u) << path;
+    for (const auto& limb : limbs) EXPECT_GE(limb.dofs.size(), 4u) << path << " " << limb.name;
+    // A marker on each limb's top link and the root: synthesis works on any model.
+    for (const auto& limb : limbs) {
+      ASSERT_TRUE(kinematics::AddMarker(
+          limb.name + "_M", limb.name, Eigen::Vector3d(0.05, 0, -0.1), 1.0, &model, &error))
+          << error;
+    }
+    ASSERT_TRUE(kinematics::AddMarker(
+        "ROOT_M", model.body(0).name, Eigen::Vector3d(0.1, 0, 0), 1.0, &model, &error))
+        << error;
+    SynthOptions options;
+    options.fast_movements = 4;
+    options.limb_dropouts = 2;
+    SynthCapture capture;
+    ASSERT_TRUE(SynthesizeCapture(model, options, &capture, &error)) << error;
+    for (int f = 0; f < capture.truth.rows(); ++f) {
+      for (int d = 6; d < model.num_dofs(); ++d) {
+        const auto& limits = model.dof_limits(d);
+        if (!limits.has_position) continue;
+        ASSERT_GE(capture.truth(f, d), limits.lower) << path << " " << model.dof_names()[d];
+        ASSERT_LE(capture.truth(f, d), limits.upper) << path << " " << model.dof_names()[d];
+      }
+    }
+    EXPECT_EQ(nlohmann::json::parse(capture.description_json)["dropouts"].size(), 2u);
+  }
+}
+
 }  // namespace
 }  // namespace wavefit::core
