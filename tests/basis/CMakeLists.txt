@@ -1,17 +1,8 @@
 # One GoogleTest executable per unit: tests/basis/NAME_test.cc tests basis/NAME.{h,cc}.
-# Test names get the prefix "basis." so `ctest -R basis` selects them.
 file(GLOB WAVEFIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(src ${WAVEFIT_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  set(target basis_${name})
-  add_executable(${target} ${src})
-  target_compile_options(${target} PRIVATE ${WAVEFIT_WARNINGS})
-  target_link_libraries(${target} PRIVATE wavefit::basis wavefit_test_support
-    GTest::gtest GTest::gtest_main)
-  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 TEST_PREFIX "basis."
-    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-    PROPERTIES ENVIRONMENT "WAVEFIT_BIN_DIR=${PROJECT_BINARY_DIR}/bin")
+  wavefit_add_test(basis_${name} SOURCES ${src} DEPS wavefit::basis)
 endforeach()
 
 if(TARGET wavefit)
@@ -32,12 +23,12 @@ if(TARGET wavefit)
       RESULT_VARIABLE WAVEFIT_PYTHON3_NUMPY OUTPUT_QUIET ERROR_QUIET)
   endif()
   if(WAVEFIT_PYTHON3_NUMPY EQUAL 0)
-    add_test(NAME basis.python_cross_check
+    add_test(NAME basis_python_cross_check
       COMMAND ${WAVEFIT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/basis_reference.py
               --wavefit=$<TARGET_FILE:wavefit> --max-level=10 --tolerance=1e-9)
-    set_tests_properties(basis.python_cross_check PROPERTIES TIMEOUT 600)
+    set_tests_properties(basis_python_cross_check PROPERTIES TIMEOUT 600)
   else()
-    message(WARNING "python3 with numpy not found: basis.python_cross_check is not registered "
+    message(WARNING "python3 with numpy not found: basis_python_cross_check is not registered "
                     "(install python3-numpy)")
   endif()
 endif()
