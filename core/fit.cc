@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <random>
 #include <tuple>
 
 #include "core/initial_guess.h"
@@ -150,6 +151,13 @@ void Record(const FitOptions& options, RoundSummary round, FitResult* result) {
   result->rounds.push_back(std::move(round));
 }
 
+Eigen::MatrixXd FilledSequentialPoses(const kinematics::Model& model,
+                                      const Observations& observations,
+                                      const FitOptions& options,
+                                      const Eigen::MatrixXd& base_poses,
+                                      std::set<int>* underdetermined,
+                                      FitResult* result);
+
 bool FitBatch(const kinematics::Model& model,
               const Observations& observations,
               const FitOptions& options,
@@ -160,10 +168,18 @@ bool FitBatch(const kinematics::Model& model,
   const int coarse = adaptive ? options.coarse_level : options.bspline_level;
   const int max_level = adaptive ? options.max_level : options.bspline_level;
   basis::MultiresolutionBasis basis(options.degree, coarse, max_level);
-  Eigen::MatrixXd coefficients = InitialCoefficients(model, basis, frame_s, base_poses);
+  Eigen::MatrixXd poses = base_poses;
+  if (options.initial_guess == InitialGuess::kSequential) {
+    // A good start keeps the limbs out of local minima that the rigid start (joints at zero)
+    // falls into; the per-frame solves cost a small fraction of one batch iteration.
+    FitResult scratch;
+    std::set<int> underdetermined;
+    poses = FilledSequentialPoses(model, observations, options, base_poses, &underdetermined, &scratch);
+  }
+  Eigen::MatrixXd coefficients = InitialCoefficients(model, basis, frame_s, poses);
   const double noise = EstimateMarkerNoise(observations);
   result->tolerance_m = options.tolerance_mm > 0 ? options.tolerance_mm * 1e-3
-                                                 : std::max(0.5e-3, 2 * std::sqrt(3.0) * noise);
+                                                 : std::max(0.05e-3, 1.25 * std::sqrt(3.0) * noise);
   auto to_trajectory = [&](const Eigen::MatrixXd& c) {
     return Trajectory::FromBasis(basis, c, model.dof_names(), observations.start_time(),
                                  observations.duration());
@@ -188,6 +204,11 @@ bool FitBatch(const kinematics::Model& model,
     summary.removed = removed;
     Record(options, std::move(summary), result);
     if (!adaptive || round + 1 >= options.max_rounds) break;
+    // Stable: the last change of the active set bought less than 1 % of marker RMS.
+    if (round >= 2 && result->rounds[round - 1].marker_rms_m - errors.marker_rms_m <
+                          0.01 * result->rounds[round - 1].marker_rms_m) {
+      break;
+    }
 
     // Intervals refined last round that did not improve enough stay at their resolution.
     for (int k = 0; k < observations.num_frames(); ++k) {
@@ -245,58 +266,176 @@ bool FitBatch(const kinematics::Model& model,
   return true;
 }
 
-bool FitSequential(const kinematics::Model& model,
-                   const Observations& observations,
-                   const FitOptions& options,
-                   const Eigen::MatrixXd& base_poses,
-                   FitResult* result) {
-  const auto start = Clock::now();
+// Per-frame inverse kinematics (criterion (2) at one frame) with Ceres, from `q`.
+class FrameSolver {
+ public:
+  FrameSolver(const kinematics::Model& model, const Observations& observations, const FitOptions& options)
+      : model_(model), observations_(observations), options_(options) {
+    solver_options_ = options.solver;
+    solver_options_.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    solver_options_.num_threads = 1;
+  }
+
+  // Solves frame k from *q; restarts each limb chain from `restarts` random poses inside the
+  // limits (that chain alone, the rest fixed) and keeps the best, so a start far from the
+  // performer's pose does not leave an arm in a local minimum. @returns the final cost.
+  double Solve(int k, int restarts, std::mt19937* rng, Eigen::VectorXd* q) {
+    const int begin = observations_.frame_begin[k], end = observations_.frame_begin[k + 1];
+    if (end == begin) return 0;
+    // Joint limits as bounds: the IK of a humanoid has exact alternative solutions (Euler-angle
+    // twins, 2 pi turns) that only the limits rule out.
+    for (int dof = 6; dof < model_.num_dofs(); ++dof) {
+      const auto& limits = model_.dof_limits(dof);
+      if (limits.has_position) (*q)[dof] = std::clamp((*q)[dof], limits.lower, limits.upper);
+    }
+    residuals::CoefficientLayout layout(1, model_.dof_chains());
+    layout.FromMatrix(q->transpose());
+    residuals::FrameKinematics cache(&model_, &layout, {residuals::FrameBasis{{0}, {1.0}}}, 1);
+    ceres::Problem::Options problem_options;
+    problem_options.evaluation_callback = &cache;
+    ceres::Problem problem(problem_options);
+    ceres::LossFunction* loss = MakeLoss(options_);
+    std::vector<double*> blocks;
+    for (int i = begin; i < end; ++i) {
+      const Observation& o = observations_.list[i];
+      auto cost = residuals::MarkerResidual::Create(&cache, &layout, 0, o.marker, o.y_W, &blocks);
+      problem.AddResidualBlock(cost.release(), loss, blocks);
+    }
+    for (int c = 0; c < layout.num_chains(); ++c) {
+      double* block = layout.block(0, c);
+      if (!problem.HasParameterBlock(block)) continue;
+      for (int p = 0; p < layout.chain_size(c); ++p) {
+        const auto& limits = model_.dof_limits(layout.chain_dofs(c)[p]);
+        if (!limits.has_position) continue;
+        problem.SetParameterLowerBound(block, p, limits.lower);
+        problem.SetParameterUpperBound(block, p, limits.upper);
+      }
+    }
+    double cost = Run(&problem);
+    for (int c = 1; c < layout.num_chains() && restarts > 0; ++c) {
+      double* block = layout.block(0, c);
+      if (!problem.HasParameterBlock(block)) continue;
+      std::vector<double*> all;
+      problem.GetParameterBlocks(&all);
+      for (double* other : all) {
+        if (other != block) problem.SetParameterBlockConstant(other);
+      }
+      const std::vector<double> best_start(block, block + layout.chain_size(c));
+      std::vector<double> best(best_start);
+      for (int trial = 0; trial < restarts; ++trial) {
+        for (int p = 0; p < layout.chain_size(c); ++p) {
+          const auto& limits = model_.dof_limits(layout.chain_dofs(c)[p]);
+          const double lower = limits.has_position ? limits.lower : -M_PI;
+          const double upper = limits.has_position ? limits.upper : M_PI;
+          block[p] = std::uniform_real_distribution<double>(lower, upper)(*rng);
+        }
+        const double trial_cost = Run(&problem);
+        if (trial_cost < cost) {
+          cost = trial_cost;
+          best.assign(block, block + layout.chain_size(c));
+        }
+      }
+      std::copy(best.begin(), best.end(), block);
+      for (double* other : all) problem.SetParameterBlockVariable(other);
+    }
+    if (restarts > 0) cost = Run(&problem);
+    *q = layout.ToMatrix().row(0).transpose();
+    return cost;
+  }
+
+  int iterations() const { return iterations_; }
+  double seconds() const { return seconds_; }
+  const std::string& termination() const { return termination_; }
+
+ private:
+  double Run(ceres::Problem* problem) {
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver_options_, problem, &summary);
+    iterations_ += static_cast<int>(summary.iterations.size()) - 1;
+    seconds_ += summary.total_time_in_seconds;
+    termination_ = ceres::TerminationTypeToString(summary.termination_type);
+    return summary.final_cost;
+  }
+
+  const kinematics::Model& model_;
+  const Observations& observations_;
+  const FitOptions& options_;
+  ceres::Solver::Options solver_options_;
+  int iterations_ = 0;
+  double seconds_ = 0;
+  std::string termination_;
+};
+
+// The sequential baseline of §2: criterion (2) minimised frame by frame, warm-started from the
+// previous frame (the first from the rigid fit of the base, with restarts of every limb). A
+// frame whose error jumps far above the running typical error is solved again with restarts.
+// `determined[k][dof]` says whether some visible marker depended on that DOF.
+Eigen::MatrixXd SequentialPoses(const kinematics::Model& model,
+                                const Observations& observations,
+                                const FitOptions& options,
+                                const Eigen::MatrixXd& base_poses,
+                                std::vector<std::vector<bool>>* determined,
+                                FitResult* result) {
   const int frames = observations.num_frames();
   const int dofs = model.num_dofs();
-  // Frame 0 starts from the rigid fit of the base with the joints at zero, clamped into limits.
   Eigen::VectorXd q = Eigen::VectorXd::Zero(dofs);
   q.head<6>() = base_poses.row(0).transpose();
   for (int dof = 6; dof < dofs; ++dof) {
     const auto& limits = model.dof_limits(dof);
     if (limits.has_position) q[dof] = std::clamp(0.0, limits.lower, limits.upper);
   }
-  ceres::Solver::Options solver_options = options.solver;
-  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  solver_options.num_threads = 1;
+  FrameSolver solver(model, observations, options);
+  std::mt19937 rng(options.seed);
   Eigen::MatrixXd samples(frames, dofs);
-  std::vector<std::vector<bool>> determined(frames, std::vector<bool>(dofs, false));
+  determined->assign(frames, std::vector<bool>(dofs, false));
+  std::vector<double> recent;
+  bool started = false;
   for (int k = 0; k < frames; ++k) {
     const int begin = observations.frame_begin[k], end = observations.frame_begin[k + 1];
     for (int i = begin; i < end; ++i) {
-      for (int dof : model.marker_dofs(observations.list[i].marker)) determined[k][dof] = true;
+      for (int dof : model.marker_dofs(observations.list[i].marker)) (*determined)[k][dof] = true;
     }
-    if (end - begin < 3) std::fill(determined[k].begin(), determined[k].end(), false);
-    if (end - begin > 0) {
-      residuals::CoefficientLayout layout(1, model.dof_chains());
-      layout.FromMatrix(q.transpose());
-      residuals::FrameKinematics cache(&model, &layout, {residuals::FrameBasis{{0}, {1.0}}}, 1);
-      ceres::Problem::Options problem_options;
-      problem_options.evaluation_callback = &cache;
-      ceres::Problem problem(problem_options);
-      ceres::LossFunction* loss = MakeLoss(options);
-      std::vector<double*> blocks;
-      for (int i = begin; i < end; ++i) {
-        const Observation& o = observations.list[i];
-        auto cost = residuals::MarkerResidual::Create(&cache, &layout, 0, o.marker, o.y_W, &blocks);
-        problem.AddResidualBlock(cost.release(), loss, blocks);
+    if (end - begin < 3) std::fill((*determined)[k].begin(), (*determined)[k].end(), false);
+    if (end > begin) {
+      const Eigen::VectorXd warm = q;
+      double cost = solver.Solve(k, started ? 0 : options.restarts, &rng, &q);
+      const double rms = std::sqrt(2 * cost / (end - begin));
+      if (started && !recent.empty()) {
+        std::vector<double> sorted(recent);
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        if (rms > std::max(3 * sorted[sorted.size() / 2], 0.01) && options.restarts > 0) {
+          Eigen::VectorXd retry = warm;
+          const double retry_cost = solver.Solve(k, options.restarts, &rng, &retry);
+          if (retry_cost < cost) {
+            q = retry;
+            cost = retry_cost;
+          }
+        }
       }
-      ceres::Solver::Summary summary;
-      ceres::Solve(solver_options, &problem, &summary);
-      result->iterations += static_cast<int>(summary.iterations.size()) - 1;
-      result->solver_seconds += summary.total_time_in_seconds;
-      result->final_cost += summary.final_cost;
-      result->termination = ceres::TerminationTypeToString(summary.termination_type);
-      q = layout.ToMatrix().row(0).transpose();
+      recent.push_back(std::sqrt(2 * cost / (end - begin)));
+      if (recent.size() > 30) recent.erase(recent.begin());
+      started = true;
     }
     samples.row(k) = q.transpose();
   }
-  // Fill each DOF where it was undetermined by cubic interpolation of its recovered values.
-  std::set<int> underdetermined;
+  result->iterations += solver.iterations();
+  result->solver_seconds += solver.seconds();
+  result->termination = solver.termination();
+  return samples;
+}
+
+// SequentialPoses with each DOF, where it was undetermined, filled by cubic interpolation of
+// its recovered values (paper §4: the sequential approach interpolates over occlusions).
+Eigen::MatrixXd FilledSequentialPoses(const kinematics::Model& model,
+                                      const Observations& observations,
+                                      const FitOptions& options,
+                                      const Eigen::MatrixXd& base_poses,
+                                      std::set<int>* underdetermined,
+                                      FitResult* result) {
+  const int frames = observations.num_frames();
+  const int dofs = model.num_dofs();
+  std::vector<std::vector<bool>> determined;
+  Eigen::MatrixXd samples = SequentialPoses(model, observations, options, base_poses, &determined, result);
   for (int dof = 0; dof < dofs; ++dof) {
     std::vector<double> times;
     std::vector<double> values;
@@ -305,7 +444,7 @@ bool FitSequential(const kinematics::Model& model,
         times.push_back(observations.times[k]);
         values.push_back(samples(k, dof));
       } else {
-        underdetermined.insert(k);
+        underdetermined->insert(k);
       }
     }
     if (times.size() < 2 || times.size() == static_cast<size_t>(frames)) continue;
@@ -315,13 +454,28 @@ bool FitSequential(const kinematics::Model& model,
       if (!determined[k][dof]) samples(k, dof) = fill.Evaluate({observations.times[k]}, 0)(0, 0);
     }
   }
+  return samples;
+}
+
+bool FitSequential(const kinematics::Model& model,
+                   const Observations& observations,
+                   const FitOptions& options,
+                   const Eigen::MatrixXd& base_poses,
+                   FitResult* result) {
+  const auto start = Clock::now();
+  const int frames = observations.num_frames();
+  std::set<int> underdetermined;
+  const Eigen::MatrixXd samples =
+      FilledSequentialPoses(model, observations, options, base_poses, &underdetermined, result);
   result->underdetermined_frames.assign(underdetermined.begin(), underdetermined.end());
   result->trajectory = Trajectory::FromSamples(observations.times, samples, model.dof_names());
   const FitErrors errors = ComputeFitErrors(model, observations, result->trajectory);
+  const double cost = 0.5 * errors.marker_rms_m * errors.marker_rms_m * errors.observations;
+  result->final_cost = cost;
   RoundSummary round;
   round.num_functions = frames;
   round.functions_per_level = {frames};
-  round.cost = result->final_cost;
+  round.cost = cost;
   round.marker_rms_m = errors.marker_rms_m;
   round.seconds = SecondsSince(start);
   round.iterations = result->iterations;
@@ -415,23 +569,25 @@ bool FitOptions::IsValid(std::string* error) const {
 }
 
 double EstimateMarkerNoise(const Observations& observations) {
-  // Second differences of each marker's path over three consecutive visible frames: for white
-  // noise of standard deviation sigma per coordinate their variance is 6 sigma^2; the median
-  // keeps fast motion from dominating.
+  // Fourth differences of each marker's path over five consecutive visible frames: smooth motion
+  // contributes d^4y/dt^4 dt^4 (micrometres at mocap rates), white noise of standard deviation
+  // sigma per coordinate a variance of 70 sigma^2 (1 + 16 + 36 + 16 + 1); the median keeps fast
+  // movements and outliers from dominating.
   std::map<int, std::vector<std::pair<int, Eigen::Vector3d>>> paths;
   for (const Observation& o : observations.list) paths[o.marker].push_back({o.frame, o.y_W});
   std::vector<double> magnitudes;
   for (const auto& [marker, path] : paths) {
     (void)marker;
-    for (size_t i = 2; i < path.size(); ++i) {
-      if (path[i].first != path[i - 1].first + 1 || path[i - 1].first != path[i - 2].first + 1) continue;
-      const Eigen::Vector3d d2 = path[i].second - 2 * path[i - 1].second + path[i - 2].second;
-      for (int c = 0; c < 3; ++c) magnitudes.push_back(std::abs(d2[c]));
+    for (size_t i = 4; i < path.size(); ++i) {
+      if (path[i].first != path[i - 4].first + 4) continue;
+      const Eigen::Vector3d d4 = path[i].second - 4 * path[i - 1].second + 6 * path[i - 2].second -
+                                 4 * path[i - 3].second + path[i - 4].second;
+      for (int c = 0; c < 3; ++c) magnitudes.push_back(std::abs(d4[c]));
     }
   }
   if (magnitudes.empty()) return 0;
   std::nth_element(magnitudes.begin(), magnitudes.begin() + magnitudes.size() / 2, magnitudes.end());
-  return 1.4826 * magnitudes[magnitudes.size() / 2] / std::sqrt(6.0);
+  return 1.4826 * magnitudes[magnitudes.size() / 2] / std::sqrt(70.0);
 }
 
 FitErrors ComputeFitErrors(const kinematics::Model& model,

@@ -2,6 +2,7 @@
 
 #include <ceres/solver.h>
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -34,8 +35,20 @@ bool ParseBlockLayout(const std::string& text, BlockLayout* layout);
 /// The DOF partition of a layout for `model`.
 std::vector<std::vector<int>> LayoutChains(const kinematics::Model& model, BlockLayout layout);
 
+/// Where the batch solve starts.
+enum class InitialGuess {
+  kRigid,       ///< The paper's: base from a rigid fit of the root markers, joints at zero.
+  kSequential,  ///< The sequential IK (with limb restarts) projected onto the basis.
+};
+
 struct FitOptions {
   FitOptions();
+
+  InitialGuess initial_guess = InitialGuess::kSequential;
+  /// Random restarts of each limb chain in the per-frame IK (first frame, and frames whose error
+  /// jumps), against local minima far from the start.
+  int restarts = 8;
+  uint32_t seed = 1;
 
   BlockLayout block_layout = BlockLayout::kChain;
 
@@ -46,7 +59,7 @@ struct FitOptions {
   int bspline_level = 5;     ///< Level of the fixed basis for Method::kBSpline.
   /// Smoothness weight in physical time: the prior is lambda/2 * rate * int |d^m q/dt^m|^2 dt,
   /// i.e. per frame, so one value smooths clips of any length and rate alike.
-  double lambda = 1e-9;
+  double lambda = 1e-11;
   int smooth_order = 3;      ///< m of eq. (4): 2 (acceleration) or 3 (jerk).
   /// Wavelets whose scaled coefficients are all below this (rad or m) are removed.
   double coefficient_threshold = 1e-3;
@@ -120,7 +133,7 @@ FitErrors ComputeFitErrors(const kinematics::Model& model,
                            const Observations& observations,
                            const Trajectory& trajectory);
 
-/// Marker noise estimate from second differences of the measured paths (robust, metres per
+/// Marker noise estimate from fourth differences of the measured paths (robust, metres per
 /// coordinate), used to derive the default tolerance.
 double EstimateMarkerNoise(const Observations& observations);
 

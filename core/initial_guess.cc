@@ -134,7 +134,7 @@ Eigen::MatrixXd InitialBasePoses(const kinematics::Model& model, const Observati
 Eigen::MatrixXd InitialCoefficients(const kinematics::Model& model,
                                     const basis::MultiresolutionBasis& basis,
                                     const std::vector<double>& frame_s,
-                                    const Eigen::MatrixXd& base_poses) {
+                                    const Eigen::MatrixXd& poses) {
   const int n = basis.num_active();
   Eigen::MatrixXd coefficients = Eigen::MatrixXd::Zero(n, model.num_dofs());
   // Least squares projection of the base poses; a tiny ridge keeps functions with little data
@@ -142,7 +142,9 @@ Eigen::MatrixXd InitialCoefficients(const kinematics::Model& model,
   const Eigen::SparseMatrix<double> phi = basis.Evaluate(frame_s, 0);
   Eigen::MatrixXd normal = Eigen::MatrixXd(phi.transpose() * phi);
   normal.diagonal().array() += 1e-9 * std::max(1.0, normal.diagonal().maxCoeff());
-  coefficients.leftCols(6) = normal.ldlt().solve(phi.transpose() * base_poses);
+  const Eigen::MatrixXd projected = normal.ldlt().solve(phi.transpose() * poses);
+  if (poses.cols() == model.num_dofs()) return projected;
+  coefficients.leftCols(6) = projected.leftCols(6);
   // B-splines sum to one, so equal coefficients give a constant joint value.
   for (int dof = 6; dof < model.num_dofs(); ++dof) {
     const auto& limits = model.dof_limits(dof);

@@ -26,11 +26,12 @@ void RigidFit(const std::vector<Eigen::Vector3d>& a,
 /// The rotation vector of R closest to `reference` among its equivalents r + 2 pi n r/|r|.
 Eigen::Vector3d UnwrappedRotationVector(const Eigen::Matrix3d& R, const Eigen::Vector3d& reference);
 
-/// Coefficients (basis.num_active() x model.num_dofs()) of the initial trajectory: the base poses
-/// projected onto the basis by least squares; every joint constant at 0 clamped into its limits.
+/// Coefficients (basis.num_active() x model.num_dofs()) of the initial trajectory: `poses`
+/// (frames x 6 base poses, or frames x num_dofs full configurations) projected onto the basis by
+/// least squares; with base poses only, every joint is constant at 0 clamped into its limits.
 Eigen::MatrixXd InitialCoefficients(const kinematics::Model& model,
                                     const basis::MultiresolutionBasis& basis,
                                     const std::vector<double>& frame_s,
-                                    const Eigen::MatrixXd& base_poses);
+                                    const Eigen::MatrixXd& poses);
 
 }  // namespace wavefit::core

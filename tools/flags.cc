@@ -10,3 +10,5 @@ DEFINE_string(marker_map, "", "CSV with header file_label,model_marker renaming 
 DEFINE_double(start, 0.0, "Start of the time window to use, seconds from the first frame.");
 DEFINE_double(end, -1.0, "End of the time window to use, seconds from the first frame (negative: to the end).");
 DEFINE_int32(seed, 1, "Seed of the random number generator.");
+DEFINE_int32(degree, 3, "Degree m of the B-splines, 1..5.");
+DEFINE_int32(level, 5, "Resolution level j (V^j has 2^j + degree B-splines); for fit, the level of --method=bspline.");

@@ -15,3 +15,5 @@ DECLARE_string(marker_map);   // file_label,model_marker renaming CSV.
 DECLARE_double(start);        // Start of the time window, s.
 DECLARE_double(end);          // End of the time window, s (negative: to the end).
 DECLARE_int32(seed);          // Random seed.
+DECLARE_int32(degree);        // B-spline degree (basis, fit).
+DECLARE_int32(level);         // Resolution level (basis; fit --method=bspline).

@@ -21,11 +21,9 @@
 #include "tools/flags.h"
 
 DEFINE_string(method, "wavelet", "wavelet (adaptive B-spline wavelets, the paper's method) | bspline (fixed B-splines at --level) | sequential (per-frame IK baseline).");
-DEFINE_int32(degree, 3, "Degree of the B-splines (1..5).");
 DEFINE_int32(coarse_level, 3, "Coarse level L: V^L holds 2^L + degree B-splines (11 cubic at L = 3).");
 DEFINE_int32(max_level, 8, "Wavelets of levels coarse_level <= j < max_level may be added.");
-DEFINE_int32(level, 5, "Level of the fixed basis for --method=bspline.");
-DEFINE_double(lambda, 1e-9, "Smoothness weight: lambda/2 * rate * integral of |d^m q/dt^m|^2 dt (physical time, per frame).");
+DEFINE_double(lambda, 1e-11, "Smoothness weight: lambda/2 * rate * integral of |d^m q/dt^m|^2 dt (physical time, per frame).");
 DEFINE_int32(smooth_order, 3, "Order m of the smoothness prior: 2 (acceleration) or 3 (jerk).");
 DEFINE_double(coefficient_threshold, 1e-3, "Remove wavelets whose scaled coefficients are all below this (rad or m).");
 DEFINE_double(tolerance_mm, 0, "Add wavelets where a frame's marker RMS exceeds this; 0: derived from the data's noise.");
@@ -42,6 +40,8 @@ DEFINE_double(parameter_tolerance, 1e-8, "Ceres parameter tolerance.");
 DEFINE_int32(num_threads, 1, "Threads for the kinematics and Ceres.");
 DEFINE_string(robust_loss, "none", "none | huber | cauchy, on each marker residual.");
 DEFINE_double(robust_scale_mm, 20, "Scale of the robust loss, mm.");
+DEFINE_string(initial_guess, "sequential", "Start of the batch solve: sequential (per-frame IK with limb restarts, projected) | rigid (the paper's: rigid-fit base, joints at zero).");
+DEFINE_int32(restarts, 8, "Random restarts of each limb chain in per-frame IK (first frame and frames whose error jumps); 0: none.");
 DEFINE_string(block_layout, "chain", "Ceres parameter blocks: chain (per basis function and kinematic chain) | function (all DOFs of a function) | dof.");
 DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
 
@@ -74,6 +74,22 @@ bool OptionsFromFlags(core::FitOptions* options, std::string* error) {
     *error = "--block_layout must be chain, function or dof, got '" + FLAGS_block_layout + "'";
     return false;
   }
+  if (FLAGS_initial_guess == "sequential") options->initial_guess = core::InitialGuess::kSequential;
+  else if (FLAGS_initial_guess == "rigid") options->initial_guess = core::InitialGuess::kRigid;
+  else {
+    *error = "--initial_guess must be sequential or rigid, got '" + FLAGS_initial_guess + "'";
+    return false;
+  }
+  if (FLAGS_restarts < 0 || FLAGS_restarts > 1000) {
+    *error = "--restarts must be 0..1000";
+    return false;
+  }
+  if (FLAGS_seed < 0) {
+    *error = "--seed must be >= 0";
+    return false;
+  }
+  options->restarts = FLAGS_restarts;
+  options->seed = static_cast<uint32_t>(FLAGS_seed);
   options->degree = FLAGS_degree;
   options->coarse_level = FLAGS_coarse_level;
   options->max_level = FLAGS_max_level;
@@ -212,7 +228,7 @@ WAVEFIT_REGISTER_COMMAND(fit, Command{
     "Fit a joint trajectory to a marker capture (batch wavelet, B-spline or sequential IK).",
     "--markers=FILE.c3d|FILE.trc --model=FILE.urdf --markerset=FILE.csv --out=DIR [flags]",
     __FILE__,
-    {"markers", "model", "markerset", "out", "scale", "link_scales", "marker_map", "start", "end"},
+    {"markers", "model", "markerset", "out", "scale", "link_scales", "marker_map", "start", "end", "seed", "degree", "level"},
     &RunFit,
     &RegisterTermFlags});
 

@@ -1,0 +1,208 @@
+#include "core/fit.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/io/c3d_reader.h"
+#include "core/io/marker_data.h"
+#include "core/io/marker_matching.h"
+#include "core/synth.h"
+#include "kinematics/marker_set.h"
+#include "kinematics/urdf_loader.h"
+#include "tests/test_paths.h"
+
+namespace wavefit::core {
+namespace {
+
+using testing::SourcePath;
+
+// The shipped performer (38 DOF) with the CMU 41-marker set.
+kinematics::Model Performer() {
+  kinematics::Model model;
+  std::string error;
+  EXPECT_TRUE(kinematics::LoadUrdf(SourcePath("configs/models/performer.urdf"), &model, &error)) << error;
+  EXPECT_TRUE(kinematics::LoadMarkerSet(SourcePath("configs/markersets/performer_cmu41.csv"), &model, &error))
+      << error;
+  return model;
+}
+
+Observations ObservationsOf(const kinematics::Model& model, const io::MarkerData& data) {
+  std::vector<std::string> names;
+  for (const auto& m : model.markers()) names.push_back(m.name);
+  io::MarkerMatch match;
+  std::string error;
+  EXPECT_TRUE(io::MatchMarkers(data, names, {}, &match, &error)) << error;
+  Observations observations;
+  EXPECT_TRUE(MakeObservations(model, data, match, &observations, &error)) << error;
+  return observations;
+}
+
+// RMS over frames and joint DOFs (6...) of the fitted minus the true angles, degrees.
+double JointRmsDeg(const FitResult& result, const SynthCapture& capture) {
+  const Eigen::MatrixXd q = result.trajectory.Evaluate(capture.times, 0);
+  const Eigen::MatrixXd error = (q - capture.truth).rightCols(q.cols() - 6);
+  return std::sqrt(error.squaredNorm() / error.size()) * 180 / M_PI;
+}
+
+FitResult Fit(const kinematics::Model& model, const Observations& observations, FitOptions options) {
+  FitResult result;
+  std::string error;
+  EXPECT_TRUE(FitTrajectory(model, observations, options, &result, &error)) << error;
+  return result;
+}
+
+TEST(FitTrajectory, NoiselessCompleteClipIsRecovered) {
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = 2;
+  synth.rate_hz = 60;
+  synth.seed = 4;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  FitOptions options;
+  options.lambda = 1e-14;
+  const FitResult result = Fit(model, observations, options);
+  const FitErrors errors = ComputeFitErrors(model, observations, result.trajectory);
+  EXPECT_LT(errors.marker_rms_m, 0.1e-3);
+  EXPECT_LT(JointRmsDeg(result, capture), 0.1);
+  EXPECT_GT(result.rounds.size(), 1u) << "the adaptive loop added no wavelets";
+}
+
+TEST(FitTrajectory, BatchBeatsSequentialUnderNoiseAndOcclusion) {
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = 3;
+  synth.rate_hz = 60;
+  synth.noise_mm = 1;
+  synth.occlusion_rate = 1.0;  // with 0.2 s gaps: about 17 % missing, plus the dropout
+  synth.limb_dropouts = 1;
+  synth.dropout_s = 0.5;
+  synth.seed = 8;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  const double missing = 1.0 - observations.list.size() / double(observations.num_frames() * model.num_markers());
+  EXPECT_GT(missing, 0.15);
+  FitOptions wavelet;
+  FitOptions sequential;
+  sequential.method = Method::kSequential;
+  const double wavelet_rms = JointRmsDeg(Fit(model, observations, wavelet), capture);
+  const double sequential_rms = JointRmsDeg(Fit(model, observations, sequential), capture);
+  RecordProperty("wavelet_joint_rms_deg", std::to_string(wavelet_rms));
+  RecordProperty("sequential_joint_rms_deg", std::to_string(sequential_rms));
+  EXPECT_LT(wavelet_rms, sequential_rms);
+}
+
+TEST(FitTrajectory, AddedWaveletsConcentrateOnTheFastMovement) {
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = 4;
+  synth.rate_hz = 60;
+  synth.bandwidth_hz = 0.25;  // slow everywhere but for the bump
+  synth.fast_movements = 1;
+  synth.fast_duration_s = 0.25;
+  synth.noise_mm = 0.5;  // refinement is driven by error above the noise
+  synth.seed = 12;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const auto description = nlohmann::json::parse(capture.description_json);
+  const double start = description["fast_movements"][0]["start_s"];
+  const double length = description["fast_movements"][0]["duration_s"];
+  const Observations observations = ObservationsOf(model, capture.markers);
+  const FitResult result = Fit(model, observations, FitOptions());
+  const basis::MultiresolutionBasis* basis = result.trajectory.basis();
+  ASSERT_NE(basis, nullptr);
+  // Wavelets finer than the coarse level's first wavelet level should sit near the bump.
+  int fine = 0, near = 0;
+  const double duration = observations.duration();
+  for (int a = 0; a < basis->num_active(); ++a) {
+    const auto& id = basis->active()[a];
+    if (!id.is_wavelet || id.level <= basis->coarse_level()) continue;
+    const auto support = basis->Support(a);
+    const double centre = 0.5 * (support.first + support.second) * duration;
+    ++fine;
+    if (centre > start - 0.5 && centre < start + length + 0.5) ++near;
+  }
+  ASSERT_GT(fine, 0);
+  EXPECT_GT(near, 0.6 * fine) << near << " of " << fine << " fine wavelets near the bump at " << start << " s";
+}
+
+TEST(FitTrajectory, TwoRunsGiveIdenticalOutput) {
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = 1.5;
+  synth.noise_mm = 1;
+  synth.occlusion_rate = 0.5;
+  synth.seed = 2;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  const FitResult a = Fit(model, observations, FitOptions());
+  const FitResult b = Fit(model, observations, FitOptions());
+  ASSERT_EQ(a.trajectory.coefficients().rows(), b.trajectory.coefficients().rows());
+  EXPECT_EQ(a.trajectory.coefficients(), b.trajectory.coefficients());
+}
+
+TEST(FitTrajectory, SequentialFillsFramesWhereALimbIsMissing) {
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = 2;
+  synth.limb_dropouts = 1;
+  synth.dropout_s = 0.4;
+  synth.seed = 5;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  FitOptions options;
+  options.method = Method::kSequential;
+  const FitResult result = Fit(model, observations, options);
+  EXPECT_NEAR(result.underdetermined_frames.size(), 0.4 * 60, 2);
+  EXPECT_EQ(result.trajectory.kind(), Trajectory::Kind::kSamples);
+}
+
+TEST(FitTrajectory, InvalidOptionsAreRejectedWithAMessage) {
+  const kinematics::Model model = Performer();
+  Observations observations;
+  observations.times = {0, 1};
+  observations.frame_begin = {0, 0, 0};
+  FitOptions options;
+  options.smooth_order = 4;
+  FitResult result;
+  std::string error;
+  EXPECT_FALSE(FitTrajectory(model, observations, options, &result, &error));
+  EXPECT_NE(error.find("smooth_order"), std::string::npos) << error;
+  options = FitOptions();
+  EXPECT_FALSE(FitTrajectory(model, observations, options, &result, &error));
+  EXPECT_NE(error.find("3 visible markers"), std::string::npos) << error;
+}
+
+TEST(FitTrajectory, RealCmuCaptureFitsEndToEnd) {
+  const std::string path = testing::SharedDataPath("c3d/cmu/85_02.c3d");
+  WAVEFIT_REQUIRE_SHARED_DATA(path);
+  const kinematics::Model model = Performer();
+  io::MarkerData data;
+  std::string error;
+  ASSERT_TRUE(io::ReadMarkers(path, &data, &error)) << error;
+  ASSERT_TRUE(io::SelectTimeWindow(0, 1.0, &data, &error)) << error;
+  const Observations observations = ObservationsOf(model, data);
+  for (Method method : {Method::kWavelet, Method::kBSpline, Method::kSequential}) {
+    FitOptions options;
+    options.method = method;
+    const FitResult result = Fit(model, observations, options);
+    const FitErrors errors = ComputeFitErrors(model, observations, result.trajectory);
+    // The performer model is not calibrated to subject 85: centimetres of model error remain.
+    EXPECT_LT(errors.marker_rms_m, 0.05) << MethodName(method);
+    EXPECT_EQ(errors.observations, 41 * observations.num_frames());
+  }
+}
+
+}  // namespace
+}  // namespace wavefit::core
