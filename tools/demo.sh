@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs wavefit's main job on the bundled example.
+# Installs what is missing, builds, and runs wavefit's main job on the bundled example: a real
+# CMU capture (data/cmu_85_02.c3d) fitted with the shipped performer model by the paper's
+# adaptive wavelet method and by the per-frame (sequential) IK baseline.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/setup.sh
@@ -8,11 +10,29 @@ wavefit_build build
 out=build/demo
 mkdir -p "$out"
 bin=build/bin/wavefit
+model=(--model=configs/models/performer.urdf --markerset=configs/markersets/performer_cmu41.csv)
+clip=(--markers=data/cmu_85_02.c3d --end=3)
 
 echo "== The multiresolution basis: cubic B-splines and wavelets of level 3 (paper Fig. 2)"
 "$bin" basis --degree=3 --level=3 --samples=401 > "$out/basis_level3_samples.csv"
-"$bin" basis --degree=3 --level=3 --matrix=Q > "$out/basis_level3_Q.csv"
-echo "wrote $out/basis_level3_samples.csv (t, then every B-spline and wavelet of V^3(3))"
-echo "wrote $out/basis_level3_Q.csv (the wavelet matrix Q^3, columns at unit L2 norm)"
+echo "wrote $out/basis_level3_samples.csv"
+
+for method in wavelet sequential; do
+  echo "== wavefit fit --method=$method on the first 3 s of data/cmu_85_02.c3d"
+  "$bin" fit "${clip[@]}" "${model[@]}" --method="$method" --out="$out/$method"
+done
+
 echo
-echo "Results are in $out/"
+echo "== Summary (model not calibrated to the subject: centimetres of model error remain)"
+/usr/bin/python3 - "$out" <<'PY'
+import json, sys
+out = sys.argv[1]
+print(f"{'method':<11} {'marker RMS mm':>14} {'max mm':>8} {'RMS jerk rad/s^3':>17} {'seconds':>8}")
+for method in ("wavelet", "sequential"):
+    r = json.load(open(f"{out}/{method}/report.json"))
+    print(f"{method:<11} {r['marker_rms_m']*1e3:14.2f} {r['max_error_m']*1e3:8.1f} "
+          f"{r['rms_jerk_rad_s3']:17.1f} {r['total_seconds']:8.2f}")
+PY
+echo
+echo "Results are in $out/: trajectory.csv (+ _vel, _acc), coefficients.json, report.json and"
+echo "markers_fit.trc for each method."

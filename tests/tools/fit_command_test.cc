@@ -1,0 +1,106 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/run_command.h"
+#include "tests/test_paths.h"
+
+namespace wavefit {
+namespace {
+
+using testing::CountLines;
+using testing::FileExists;
+using testing::RunWavefit;
+using testing::SourcePath;
+
+const std::string kModel = "--model=" + SourcePath("configs/models/performer.urdf") +
+                           " --markerset=" + SourcePath("configs/markersets/performer_cmu41.csv");
+
+// A short synthetic capture made by `wavefit synth`, once per test binary.
+std::string SyntheticClip() {
+  static const std::string dir = ::testing::TempDir() + "fit_command_synth";
+  static bool made = false;
+  if (!made) {
+    const auto result = RunWavefit("synth " + kModel + " --duration=1 --noise_mm=0.5 --occlusion_rate=0.5 --out=" + dir);
+    EXPECT_EQ(result.exit_code, 0) << result.output;
+    made = true;
+  }
+  return dir + "/markers.trc";
+}
+
+TEST(FitCommand, WritesEveryOutputFile) {
+  const std::string out = ::testing::TempDir() + "fit_out";
+  const auto result = RunWavefit("fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --rate=200");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  for (const char* name : {"trajectory.csv", "trajectory_vel.csv", "trajectory_acc.csv", "coefficients.json",
+                           "report.json", "markers_fit.trc"}) {
+    EXPECT_TRUE(FileExists(out + "/" + name)) << name;
+  }
+  std::ifstream report_file(out + "/report.json");
+  const auto report = nlohmann::json::parse(report_file);
+  EXPECT_EQ(report["method"], "wavelet");
+  EXPECT_EQ(report["frames"], 61);
+  EXPECT_LT(report["marker_rms_m"].get<double>(), 0.002);
+  EXPECT_EQ(report["per_frame_error_m"].size(), 61u);
+  EXPECT_GE(report["rounds"].size(), 1u);
+  // --rate=200 over 1 s: 201 rows plus the header, named like the model's DOFs.
+  std::ifstream csv(out + "/trajectory.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("time,base_rx,base_ry,base_rz,base_x,base_y,base_z,", 0), 0u) << header;
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 201);
+}
+
+TEST(FitCommand, EveryMethodAndPresetRuns) {
+  for (const std::string& flags : std::vector<std::string>{"--method=sequential", "--method=bspline --level=4",
+                                  "--flagfile=" + SourcePath("configs/fast.flags"),
+                                  "--flagfile=" + SourcePath("configs/default.flags"),
+                                  "--trust_region=dogleg --dogleg=subspace",
+                                  "--robust_loss=huber --block_layout=dof"}) {
+    const std::string out = ::testing::TempDir() + "fit_methods";
+    const auto result = RunWavefit("fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " " + flags);
+    EXPECT_EQ(result.exit_code, 0) << flags << "\n" << result.output;
+  }
+}
+
+TEST(FitCommand, BadInputIsOneLineErrorWithoutOutput) {
+  const std::string out = ::testing::TempDir() + "fit_bad";
+  const std::string bad_trc = ::testing::TempDir() + "bad.trc";
+  std::ofstream(bad_trc) << "PathFileType\t4\n garbage\n";
+  const std::string unknown_markers = ::testing::TempDir() + "unknown.trc";
+  std::ofstream(unknown_markers)
+      << "PathFileType\t4\t(X/Y/Z)\tu.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
+         "OrigDataStartFrame\tOrigNumFrames\n60\t60\t2\t1\tmm\t60\t1\t2\nFrame#\tTime\tNOPE\t\t\n\t\tX1\tY1\tZ1\n\n"
+         "1\t0\t1\t2\t3\n2\t0.0166667\t1\t2\t3\n";
+  struct Case {
+    std::string args;
+    std::string expect;  // a piece of the message
+  };
+  const Case cases[] = {
+      {"fit " + kModel + " --out=" + out, "--markers"},
+      {"fit --markers=/nonexistent.c3d " + kModel + " --out=" + out, "/nonexistent.c3d"},
+      {"fit --markers=" + bad_trc + " " + kModel + " --out=" + out, bad_trc},
+      {"fit --markers=" + unknown_markers + " " + kModel + " --out=" + out, unknown_markers},
+      {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --degree=9", "--degree"},
+      {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --lambda=nan", "--lambda"},
+      {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --method=magic", "--method"},
+      {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --linear_solver=qr", "--linear_solver"},
+      {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --smooth_order=5", "smooth_order"},
+      {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --start=5", ""},
+      {"fit --markers=" + SyntheticClip() + " --model=/nonexistent.urdf --markerset=x.csv --out=" + out, "/nonexistent.urdf"},
+  };
+  for (const Case& c : cases) {
+    const auto result = RunWavefit(c.args);
+    EXPECT_NE(result.exit_code, 0) << c.args << "\n" << result.output;
+    EXPECT_LT(result.exit_code, 128) << "crashed: " << c.args << "\n" << result.output;
+    EXPECT_EQ(CountLines(result.output), 1) << c.args << "\n" << result.output;
+    EXPECT_NE(result.output.find(c.expect), std::string::npos) << c.args << "\n" << result.output;
+    EXPECT_FALSE(FileExists(out + "/report.json")) << c.args;
+  }
+}
+
+}  // namespace
+}  // namespace wavefit
