@@ -71,10 +71,16 @@ SolveOutput SolveFixedBasis(const kinematics::Model& model,
   const int m = options.smooth_order;
   const double lambda_s =
       options.lambda * observations.rate * std::pow(observations.duration(), 1 - 2 * m);
-  if (lambda_s > 0) {
-    for (const auto& node : residuals::SmoothnessQuadrature(basis, m)) {
+  // A weak velocity prior on top: polynomials of degree < m cost nothing under the m-th
+  // derivative, so without it a limb occluded at the end of a clip could drift off
+  // quadratically; with it, such a limb holds its last pose.
+  const double velocity_lambda_s =
+      options.velocity_lambda * observations.rate / observations.duration();
+  for (const auto& [order, weight] : {std::pair<int, double>{m, lambda_s}, {1, velocity_lambda_s}}) {
+    if (!(weight > 0)) continue;
+    for (const auto& node : residuals::SmoothnessQuadrature(basis, order)) {
       for (int c = 0; c < layout.num_chains(); ++c) {
-        auto cost = residuals::SmoothnessPrior::Create(node, lambda_s, c, &layout, &blocks);
+        auto cost = residuals::SmoothnessPrior::Create(node, weight, c, &layout, &blocks);
         problem.AddResidualBlock(cost.release(), nullptr, blocks);
       }
     }
@@ -546,6 +552,7 @@ bool FitOptions::IsValid(std::string* error) const {
   if (bspline_level < 0 || bspline_level > 14)
     return fail("--level must be 0..14, got " + std::to_string(bspline_level));
   if (!(lambda >= 0) || !std::isfinite(lambda)) return fail("--lambda must be >= 0");
+  if (!(velocity_lambda >= 0) || !std::isfinite(velocity_lambda)) return fail("--velocity_lambda must be >= 0");
   if (smooth_order != 2 && smooth_order != 3) return fail("--smooth_order must be 2 or 3");
   if (smooth_order > degree) return fail("--smooth_order must not exceed --degree");
   if (!(coefficient_threshold >= 0)) return fail("--coefficient_threshold must be >= 0");

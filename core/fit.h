@@ -61,6 +61,9 @@ struct FitOptions {
   /// i.e. per frame, so one value smooths clips of any length and rate alike.
   double lambda = 1e-11;
   int smooth_order = 3;      ///< m of eq. (4): 2 (acceleration) or 3 (jerk).
+  /// Weight of a weak first-derivative prior, velocity_lambda/2 * rate * int |dq/dt|^2 dt, that
+  /// keeps joints with no data at the end of a clip from drifting (0: none).
+  double velocity_lambda = 1e-8;
   /// Wavelets whose scaled coefficients are all below this (rad or m) are removed.
   double coefficient_threshold = 1e-3;
   /// Per-frame marker RMS above which wavelets are added; <= 0: derived from the data's noise.

@@ -46,6 +46,20 @@ double JointRmsDeg(const FitResult& result, const SynthCapture& capture) {
   return std::sqrt(error.squaredNorm() / error.size()) * 180 / M_PI;
 }
 
+// The residual plug-ins with their default options, as `wavefit fit` adds them (soft joint limits).
+std::vector<std::shared_ptr<const residuals::ResidualTerm>> DefaultTerms() {
+  std::vector<std::shared_ptr<const residuals::ResidualTerm>> terms;
+  for (const auto& term : residuals::RegisteredResidualTerms()) {
+    residuals::OptionValues values;
+    for (const auto& option : term.options) values[option.name] = option.default_value;
+    std::string error;
+    auto created = term.create(values, &error);
+    EXPECT_TRUE(error.empty()) << error;
+    if (created) terms.push_back(std::move(created));
+  }
+  return terms;
+}
+
 FitResult Fit(const kinematics::Model& model, const Observations& observations, FitOptions options) {
   FitResult result;
   std::string error;
@@ -89,6 +103,8 @@ TEST(FitTrajectory, BatchBeatsSequentialUnderNoiseAndOcclusion) {
   const double missing = 1.0 - observations.list.size() / double(observations.num_frames() * model.num_markers());
   EXPECT_GT(missing, 0.15);
   FitOptions wavelet;
+  wavelet.terms = DefaultTerms();
+  ASSERT_FALSE(wavelet.terms.empty());
   FitOptions sequential;
   sequential.method = Method::kSequential;
   const double wavelet_rms = JointRmsDeg(Fit(model, observations, wavelet), capture);

@@ -24,6 +24,7 @@ DEFINE_string(method, "wavelet", "wavelet (adaptive B-spline wavelets, the paper
 DEFINE_int32(coarse_level, 3, "Coarse level L: V^L holds 2^L + degree B-splines (11 cubic at L = 3).");
 DEFINE_int32(max_level, 8, "Wavelets of levels coarse_level <= j < max_level may be added.");
 DEFINE_double(lambda, 1e-11, "Smoothness weight: lambda/2 * rate * integral of |d^m q/dt^m|^2 dt (physical time, per frame).");
+DEFINE_double(velocity_lambda, 1e-8, "Weight of a weak velocity prior (per frame, physical time) that holds joints unseen at a clip's ends; 0: none.");
 DEFINE_int32(smooth_order, 3, "Order m of the smoothness prior: 2 (acceleration) or 3 (jerk).");
 DEFINE_double(coefficient_threshold, 1e-3, "Remove wavelets whose scaled coefficients are all below this (rad or m).");
 DEFINE_double(tolerance_mm, 0, "Add wavelets where a frame's marker RMS exceeds this; 0: derived from the data's noise.");
@@ -96,6 +97,7 @@ bool OptionsFromFlags(core::FitOptions* options, std::string* error) {
   options->bspline_level = FLAGS_level;
   options->lambda = FLAGS_lambda;
   options->smooth_order = FLAGS_smooth_order;
+  options->velocity_lambda = FLAGS_velocity_lambda;
   options->coefficient_threshold = FLAGS_coefficient_threshold;
   options->tolerance_mm = FLAGS_tolerance_mm;
   options->min_improvement = FLAGS_min_improvement;

@@ -1,0 +1,52 @@
+#pragma once
+
+// JointSoftLimit: a smooth penalty on joint positions beyond the model's limits, the first
+// residual plug-in (residuals/residual_term.h). At a time sample s and for kinematic chain c,
+// one residual per DOF i of the chain that has position limits:
+//
+//   e_i = sqrt(w) * (q_i(s) - (upper_i - margin))   if q_i(s) > upper_i - margin
+//       = sqrt(w) * (q_i(s) - (lower_i + margin))   if q_i(s) < lower_i + margin
+//       = 0                                          otherwise,
+//
+// q(s) = sum_a c_a phi_a(s), so 1/2 e^2 is a quadratic hinge (C^1, exact Gauss-Newton model
+// on each side). Units: radians or metres; w per sample, relative to the marker residuals in
+// metres. Parameter blocks: (a, c) for the active functions nonzero at s. The term samples
+// every frame time and every knot of the finest active level, so the trajectory between the
+// samples cannot leave the range by more than its curvature allows.
+
+#include <ceres/cost_function.h>
+
+#include <memory>
+#include <vector>
+
+#include "kinematics/model.h"
+#include "residuals/coefficient_layout.h"
+#include "residuals/frame_kinematics.h"
+
+namespace wavefit::residuals {
+
+class JointSoftLimit : public ceres::CostFunction {
+ public:
+  /// @param basis_values the active functions nonzero at the sample and their values.
+  static std::unique_ptr<ceres::CostFunction> Create(const kinematics::Model& model,
+                                                     const FrameBasis& basis_values,
+                                                     int chain,
+                                                     double weight,
+                                                     double margin,
+                                                     CoefficientLayout* layout,
+                                                     std::vector<double*>* parameter_blocks);
+
+  bool Evaluate(double const* const* parameters,
+                double* residuals,
+                double** jacobians) const override;
+
+ private:
+  JointSoftLimit() = default;
+
+  std::vector<double> values_;  // phi_a(s) per block
+  std::vector<double> lower_, upper_;  // limits with the margin, per chain DOF (+-inf: none)
+  double sqrt_weight_ = 1;
+  int width_ = 0;
+};
+
+}  // namespace wavefit::residuals
