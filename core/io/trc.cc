@@ -173,6 +173,9 @@ bool ParseTrc(const std::string& text, const std::string& name, MarkerData* data
                                        std::to_string(3 + 3 * k + a) + ")");
         }
       }
+      // Exactly (0, 0, 0) is the "not tracked" sentinel of several exporters (the Hamner
+      // running trial's L.Bicep, and the C3D convention), never a real marker position.
+      if (!missing && xyz[0] == 0 && xyz[1] == 0 && xyz[2] == 0) missing = true;
       if (missing) {
         positions.push_back(Eigen::Vector3d::Zero());
         visible.push_back(0);

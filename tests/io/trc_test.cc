@@ -59,7 +59,8 @@ TEST(ReadTrc, HamnerTimesComeFromFrameIndexNotTheRoundedColumn) {
   EXPECT_EQ(data.names[0], "R.ASIS");
   EXPECT_NEAR(data.position(0, 0).x(), 0.8090094, 1e-9);
   EXPECT_DOUBLE_EQ(data.time(599), 599 / 60.0);  // the column says 9.983
-  EXPECT_EQ(std::count(data.visible.begin(), data.visible.end(), 0), 0);
+  // Only L.Bicep is missing: it is (0, 0, 0) in all 600 frames (not tracked).
+  EXPECT_EQ(std::count(data.visible.begin(), data.visible.end(), 0), 600);
 }
 
 TEST(ReadTrc, SyntheticTrcIsInMetres) {
@@ -233,6 +234,25 @@ TEST(WriteTrc, C3dToTrcToReadBackIsIdenticalToAMicrometre) {
   }
   EXPECT_LE(worst, 1e-6);
   std::printf("[ metric ] C3D -> TRC -> read back: max difference %.3g m\n", worst);
+}
+
+}  // namespace
+}  // namespace wavefit::io
+
+namespace wavefit::io {
+namespace {
+
+TEST(ReadTrc, AllZeroSamplesAreMissing) {
+  using ::wavefit::testing::SharedDataPath;
+  const std::string path = SharedDataPath("opensim/hamner_running/subject02_running.trc");
+  WAVEFIT_REQUIRE_SHARED_DATA(path);
+  MarkerData data;
+  std::string error;
+  ASSERT_TRUE(ReadTrc(path, &data, &error)) << error;
+  const int bicep = data.MarkerIndex("L.Bicep");
+  ASSERT_GE(bicep, 0);
+  for (int f = 0; f < data.num_frames(); ++f) EXPECT_FALSE(data.is_visible(f, bicep)) << f;
+  EXPECT_TRUE(data.is_visible(0, data.MarkerIndex("R.Bicep")));
 }
 
 }  // namespace
