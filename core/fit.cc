@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <map>
 #include <set>
@@ -40,7 +41,26 @@ struct SolveOutput {
   int iterations = 0;
   double seconds = 0;
   std::string termination;
+  std::string jacobian;  // "row col value" lines at the solution, when asked for
 };
+
+// Ceres' Jacobian (marker rows, then prior and plug-in rows) at the current point as text:
+// a "# rows cols nonzeros" line, then one "row col value" line per stored entry (the CRS matrix
+// in triplets; columns ordered as Ceres orders the parameter blocks).
+std::string JacobianText(ceres::Problem* problem) {
+  ceres::CRSMatrix jacobian;
+  problem->Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &jacobian);
+  std::string text = "# " + std::to_string(jacobian.num_rows) + " " + std::to_string(jacobian.num_cols) + " " +
+                     std::to_string(jacobian.values.size()) + "\n";
+  char line[96];
+  for (int row = 0; row < jacobian.num_rows; ++row) {
+    for (int i = jacobian.rows[row]; i < jacobian.rows[row + 1]; ++i) {
+      std::snprintf(line, sizeof(line), "%d %d %.6g\n", row, jacobian.cols[i], jacobian.values[i]);
+      text += line;
+    }
+  }
+  return text;
+}
 
 // One Ceres solve of eq. (5) over the coefficients of a fixed basis, warm-started from
 // `coefficients` (active functions x DOFs), which receives the solution.
@@ -102,6 +122,7 @@ SolveOutput SolveFixedBasis(const kinematics::Model& model,
   ceres::Solve(solver_options, &problem, &summary);
   *coefficients = layout.ToMatrix();
   SolveOutput output;
+  if (!options.dump_jacobian.empty()) output.jacobian = JacobianText(&problem);
   output.cost = summary.final_cost;
   output.iterations = static_cast<int>(summary.iterations.size()) - 1;
   output.seconds = summary.total_time_in_seconds;
@@ -204,6 +225,7 @@ bool FitBatch(const kinematics::Model& model,
     result->solver_seconds += solve.seconds;
     result->termination = solve.termination;
     result->final_cost = solve.cost;
+    result->jacobian = solve.jacobian;
     const FitErrors errors = ComputeFitErrors(model, observations, to_trajectory(coefficients));
     RoundSummary summary = MakeRound(round, basis, solve, errors, SecondsSince(round_start));
     summary.added = added;

@@ -79,6 +79,9 @@ struct FitOptions {
   ceres::Solver::Options solver;
   /// Extra residual plug-ins (joint soft limits, ...), added in every round.
   std::vector<std::shared_ptr<const residuals::ResidualTerm>> terms;
+  /// When non-empty, FitResult::jacobian receives Ceres' Jacobian at the batch solution
+  /// (the caller writes it to this path; see `wavefit fit --dump_jacobian`).
+  std::string dump_jacobian;
   /// Called after every round of the adaptive loop (and the single solve of kBSpline).
   std::function<void(const struct RoundSummary&)> on_round;
 
@@ -111,6 +114,8 @@ struct FitResult {
   /// Sequential: frames where some DOF had no visible marker depending on it (filled by cubic
   /// interpolation of the recovered coordinates).
   std::vector<int> underdetermined_frames;
+  /// Batch methods with FitOptions::dump_jacobian: "row col value" lines of J at the solution.
+  std::string jacobian;
 };
 
 /// Recovers q(t) from the observations (paper eq. 5). Never aborts on non-convergence: the

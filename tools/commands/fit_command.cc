@@ -11,6 +11,7 @@
 
 #include "core/fit.h"
 #include "core/fit_report.h"
+#include "core/io/atomic_file.h"
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
 #include "kinematics/marker_set.h"
@@ -44,6 +45,7 @@ DEFINE_double(robust_scale_mm, 20, "Scale of the robust loss, mm.");
 DEFINE_string(initial_guess, "sequential", "Start of the batch solve: sequential (per-frame IK with limb restarts, projected) | rigid (the paper's: rigid-fit base, joints at zero).");
 DEFINE_int32(restarts, 8, "Random restarts of each limb chain in per-frame IK (first frame and frames whose error jumps); 0: none.");
 DEFINE_string(block_layout, "chain", "Ceres parameter blocks: chain (per basis function and kinematic chain) | function (all DOFs of a function) | dof.");
+DEFINE_string(dump_jacobian, "", "Write Ceres' Jacobian at the batch solution to FILE as 'row col value' lines (paper Fig. 3-4).");
 DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
 
 namespace wavefit::tools {
@@ -98,6 +100,7 @@ bool OptionsFromFlags(core::FitOptions* options, std::string* error) {
   options->lambda = FLAGS_lambda;
   options->smooth_order = FLAGS_smooth_order;
   options->velocity_lambda = FLAGS_velocity_lambda;
+  options->dump_jacobian = FLAGS_dump_jacobian;
   options->coefficient_threshold = FLAGS_coefficient_threshold;
   options->tolerance_mm = FLAGS_tolerance_mm;
   options->min_improvement = FLAGS_min_improvement;
@@ -215,6 +218,10 @@ int RunFit(const std::vector<std::string>& args) {
   output.model_path = FLAGS_model;
   output.markerset_path = FLAGS_markerset;
   if (!core::WriteFitOutputs(model, observations, data, options, result, output, &error)) {
+    return Fail(kName, error);
+  }
+  if (!FLAGS_dump_jacobian.empty() && !result.jacobian.empty() &&
+      !io::WriteFileAtomically(FLAGS_dump_jacobian, result.jacobian, &error)) {
     return Fail(kName, error);
   }
   const core::FitErrors errors = core::ComputeFitErrors(model, observations, result.trajectory);
