@@ -7,3 +7,25 @@ foreach(src ${WAVEFIT_TEST_SOURCES})
     add_dependencies(tools_${name} wavefit)
   endif()
 endforeach()
+
+# tools/compare_solvers.py and tools/plot_fit.py end to end on a tiny synthetic capture (about
+# 30 s). Debian's python3 has python3-numpy and python3-matplotlib (tools/setup.sh); another
+# python3 first on PATH may not.
+if(TARGET wavefit)
+  find_program(WAVEFIT_SCRIPTS_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  set(WAVEFIT_SCRIPTS_PYTHON3_OK 1)
+  if(WAVEFIT_SCRIPTS_PYTHON3)
+    execute_process(COMMAND ${WAVEFIT_SCRIPTS_PYTHON3} -c "import numpy, matplotlib"
+      RESULT_VARIABLE WAVEFIT_SCRIPTS_PYTHON3_OK OUTPUT_QUIET ERROR_QUIET)
+  endif()
+  if(WAVEFIT_SCRIPTS_PYTHON3_OK EQUAL 0)
+    add_test(NAME tools_scripts_test
+      COMMAND ${WAVEFIT_SCRIPTS_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts_test.py)
+    set_tests_properties(tools_scripts_test PROPERTIES
+      TIMEOUT 600
+      ENVIRONMENT "MPLBACKEND=Agg;WAVEFIT_BIN_DIR=$<TARGET_FILE_DIR:wavefit>")
+  else()
+    message(WARNING "/usr/bin/python3 with numpy and matplotlib not found: tools_scripts_test is "
+                    "not registered (install python3-numpy python3-matplotlib)")
+  endif()
+endif()
