@@ -1,12 +1,16 @@
 #!/usr/bin/python3
 """Compare solver strategies: run `wavefit fit` over a grid of flags on one or more captures.
 
-Each run writes into its own folder under --out; the script reads only the run's report.json
-(never its log) and prints one Markdown table with, per run: wall time, Ceres iterations, final
-cost, marker RMS, max marker error, RMS jerk of the trajectory and, when the capture has a truth
-CSV, the joint RMS against it. The table is also written as OUT/comparison.csv and
-OUT/comparison.md, and OUT/comparison.png plots marker RMS against time taken. A run that fails
-(non-zero exit, time-out, unreadable report) is a row with its one-line error, never a crash.
+Each run writes into its own folder OUT/runs/NNN_CAPTURE/ (fit outputs, which tools/plot_fit.py
+can draw, and the run's stderr); the script reads only the run's report.json (never its log) and
+prints one Markdown table with, per run: wall time (measured around the whole `wavefit fit`
+process), Ceres iterations, final cost, marker RMS and max marker error (mm), RMS jerk of the
+trajectory (rad/s³) and, when the capture has a truth CSV, the joint RMS against it (degrees,
+over every joint and frame; rows matched by time, joints = the columns after the six base_*).
+The table is also written as OUT/comparison.md and OUT/comparison.csv (plain numbers in the units
+of the column names), and OUT/comparison.png plots marker RMS (and joint RMS, with a
+truth) against time taken. A run that fails (non-zero exit, time-out, unreadable report) is a
+row with its one-line error, never a crash.
 
 Captures (--capture, repeatable, or `capture:` lines in the grid file) are comma-separated
 key=value pairs:
@@ -45,8 +49,8 @@ import sys
 import time
 
 SOURCE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEFAULT_MODEL = "configs/models/performer.urdf"
-DEFAULT_MARKERSET = "configs/markersets/performer_cmu41.csv"
+DEFAULT_MODEL = os.path.join(SOURCE_DIR, "configs", "models", "performer.urdf")
+DEFAULT_MARKERSET = os.path.join(SOURCE_DIR, "configs", "markersets", "performer_cmu41.csv")
 CAPTURE_KEYS = ("markers", "model", "markerset", "truth", "name")
 
 COLUMNS = [
@@ -281,36 +285,44 @@ def write_csv(rows, path):
 
 
 def plot(rows, path):
+    """Marker RMS (and joint RMS when known) against wall time; colour = method, shape = capture."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     ok = [r for r in rows if r.get("status") == "ok"]
-    fig, ax = plt.subplots(figsize=(8, 5.5), dpi=120)
-    markers = {"wavelet": "o", "bspline": "s", "sequential": "^"}
+    with_truth = [r for r in ok if r.get("joint_rms_deg") is not None]
+    panels = [("marker_rms_mm", "marker RMS (mm)", ok)]
+    if with_truth:
+        panels.append(("joint_rms_deg", "joint RMS against the truth (deg)", with_truth))
+    fig, axes = plt.subplots(1, len(panels), figsize=(7.5 * len(panels), 5.5), dpi=120,
+                             squeeze=False)
+    colours = {"wavelet": "tab:red", "bspline": "tab:blue", "sequential": "tab:gray"}
+    shapes = ["o", "s", "^", "D", "v", "P", "X"]
     captures = list(dict.fromkeys(r["capture"] for r in rows))
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for ci, name in enumerate(captures):
-        for method, symbol in markers.items():
-            pts = [r for r in ok if r["capture"] == name and r.get("method") == method]
-            if not pts:
-                continue
-            ax.scatter([max(r["wall_s"], 1e-3) for r in pts], [r["marker_rms_mm"] for r in pts],
-                       marker=symbol, s=45, color=colours[ci % len(colours)], alpha=0.85,
-                       edgecolors="black", linewidths=0.5, label="%s, %s" % (name, method))
-    for r in ok:
-        ax.annotate(str(r["run"]), (max(r["wall_s"], 1e-3), r["marker_rms_mm"]),
-                    textcoords="offset points", xytext=(4, 3), fontsize=7)
+    for ax, (key, label, subset) in zip(axes[0], panels):
+        for ci, name in enumerate(captures):
+            for method, colour in colours.items():
+                pts = [r for r in subset if r["capture"] == name and r.get("method") == method]
+                if not pts:
+                    continue
+                legend = method if len(captures) == 1 else "%s, %s" % (name, method)
+                ax.scatter([max(r["wall_s"], 1e-3) for r in pts], [r[key] for r in pts],
+                           marker=shapes[ci % len(shapes)], s=50, color=colour, alpha=0.8,
+                           edgecolors="black", linewidths=0.5, label=legend)
+        for r in subset:
+            ax.annotate(str(r["run"]), (max(r["wall_s"], 1e-3), r[key]),
+                        textcoords="offset points", xytext=(4, 3), fontsize=7)
+        ax.set_xscale("log")
+        ax.set_xlabel("wall time per fit (s, log scale)")
+        ax.set_ylabel(label)
+        ax.grid(True, which="both", alpha=0.3)
+        if subset:
+            ax.legend(fontsize=8, loc="best")
     failed = len(rows) - len(ok)
-    ax.set_xscale("log")
-    ax.set_xlabel("wall time per fit (s, log scale)")
-    ax.set_ylabel("marker RMS (mm)")
-    title = "wavefit fit: marker RMS against time taken (numbers: table rows)"
+    title = "wavefit fit strategies: accuracy against time taken (numbers: table rows)"
     if failed:
-        title += "\n%d failed run%s not shown" % (failed, "s" if failed > 1 else "")
-    ax.set_title(title, fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    if ok:
-        ax.legend(fontsize=8, loc="best")
+        title += "; %d failed run%s not shown" % (failed, "s" if failed > 1 else "")
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

@@ -259,6 +259,9 @@ def fig5(fits, dof, out, wavefit, written, notes):
                            label=("a marker depending on %s missing (%d markers)" %
                                   (dof, len(used))) if first else None)
                 first = False
+            if first:
+                ax.plot([], [], " ", label="no gap in the %d markers depending on %s"
+                        % (len(used), dof))
         else:
             notes.append("fig5: none of the markers of %s found in the markers file" % dof)
     elif reason:
