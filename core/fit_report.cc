@@ -5,6 +5,8 @@
 
 #include "core/io/atomic_file.h"
 #include "core/io/trc.h"
+#include "core/limits_report.h"
+#include "core/unitree_export.h"
 #include "kinematics/forward_kinematics.h"
 
 namespace wavefit::core {
@@ -57,12 +59,19 @@ bool WriteFitOutputs(const kinematics::Model& model,
   const Trajectory& trajectory = result.trajectory;
   const std::vector<double> times = OutputTimes(observations, output.output_rate);
   const char* kNames[] = {"trajectory.csv", "trajectory_vel.csv", "trajectory_acc.csv"};
+  Eigen::MatrixXd samples[3];
+  for (int derivative = 0; derivative <= 2; ++derivative) samples[derivative] = trajectory.Evaluate(times, derivative);
+  std::vector<DofAffineMap> maps(model.num_dofs());
+  if (output.limit_mapping == LimitMapping::kScale) {
+    maps = ComputeLimitMapping(model, samples[0]);
+    for (int derivative = 0; derivative <= 2; ++derivative) ApplyLimitMapping(model, maps, derivative, &samples[derivative]);
+  }
   for (int derivative = 0; derivative <= 2; ++derivative) {
-    if (!WriteTrajectoryCsv(dir + kNames[derivative], model.dof_names(), times,
-                            trajectory.Evaluate(times, derivative), error)) {
+    if (!WriteTrajectoryCsv(dir + kNames[derivative], model.dof_names(), times, samples[derivative], error)) {
       return false;
     }
   }
+  if (output.export_unitree_csv && !WriteUnitreeCsv(dir + "unitree.csv", model, samples[0], error)) return false;
   if (!trajectory.WriteJson(dir + "coefficients.json", error)) return false;
 
   // The model's markers along the fitted trajectory, on the frame times.
@@ -146,6 +155,35 @@ bool WriteFitOutputs(const kinematics::Model& model,
                        {"sparse_backend", ceres::SparseLinearAlgebraLibraryTypeToString(options.solver.sparse_linear_algebra_library_type)},
                        {"function_tolerance", options.solver.function_tolerance},
                        {"num_threads", options.num_threads}};
+  const LimitsReport limits = ComputeLimitsReport(model, samples[0], samples[1], samples[2]);
+  nlohmann::json limit_joints = nlohmann::json::object();
+  for (size_t i = 0; i < limits.joints.size(); ++i) {
+    const JointLimitStats& joint = limits.joints[i];
+    const DofAffineMap& map = maps[6 + i];
+    limit_joints[joint.name] = {
+        {"min_position", joint.min_position},
+        {"max_position", joint.max_position},
+        {"max_abs_velocity", joint.max_abs_velocity},
+        {"max_abs_acceleration", joint.max_abs_acceleration},
+        {"lower", joint.has_position_limits ? nlohmann::json(joint.lower) : nlohmann::json(nullptr)},
+        {"upper", joint.has_position_limits ? nlohmann::json(joint.upper) : nlohmann::json(nullptr)},
+        {"velocity_limit", joint.has_velocity_limit ? nlohmann::json(joint.velocity_limit) : nlohmann::json(nullptr)},
+        {"position_violations", joint.position_violations},
+        {"worst_position_violation", joint.worst_position_violation},
+        {"velocity_violations", joint.velocity_violations},
+        {"worst_velocity_violation", joint.worst_velocity_violation},
+        {"mapping_scale", map.scale},
+        {"mapping_offset", map.offset}};
+  }
+  report["limits"] = {{"rate_hz", output.output_rate > 0 ? output.output_rate : observations.rate},
+                      {"samples", times.size()},
+                      {"mapping", LimitMappingName(output.limit_mapping)},
+                      {"units", "rad, rad/s, rad/s^2 (m, m/s, m/s^2 for prismatic joints)"},
+                      {"position_violations", limits.position_violations},
+                      {"worst_position_violation", limits.worst_position_violation},
+                      {"worst_joint", limits.worst_joint},
+                      {"velocity_violations", limits.velocity_violations},
+                      {"joints", limit_joints}};
   (void)data;
   return io::WriteFileAtomically(dir + "report.json", report.dump(1) + "\n", error);
 }

@@ -4,19 +4,27 @@
 #include <vector>
 
 #include "core/fit.h"
+#include "core/limit_mapping.h"
 #include "core/io/marker_data.h"
 
 namespace wavefit::core {
 
 /// What `wavefit fit` writes into its output directory, each file atomically:
 /// trajectory.csv, trajectory_vel.csv, trajectory_acc.csv (on the frame times, or at
-/// `output_rate` Hz when > 0), coefficients.json, report.json and markers_fit.trc.
+/// `output_rate` Hz when > 0), coefficients.json, report.json (with a "limits" section: per joint
+/// statistics on the output grid, core/limits_report.h), markers_fit.trc and optionally unitree.csv.
 struct FitOutputOptions {
   std::string directory;
   double output_rate = 0;  ///< Hz; 0: the marker frames.
   std::string markers_path;
   std::string model_path;
   std::string markerset_path;
+  /// The paper's mapping into the joint ranges (§4), applied to the written trajectory files,
+  /// the limits report and the export (not to coefficients.json or markers_fit.trc, which stay
+  /// the fit's).
+  LimitMapping limit_mapping = LimitMapping::kNone;
+  /// Also write unitree.csv (core/unitree_export.h) on the output grid.
+  bool export_unitree_csv = false;
 };
 
 /// Times of the output grid: the frame times, or start, start + 1/rate, ... up to the end.

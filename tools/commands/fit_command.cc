@@ -46,6 +46,8 @@ DEFINE_string(initial_guess, "sequential", "Start of the batch solve: sequential
 DEFINE_int32(restarts, 8, "Random restarts of each limb chain in per-frame IK (first frame and frames whose error jumps); 0: none.");
 DEFINE_string(block_layout, "chain", "Ceres parameter blocks: chain (per basis function and kinematic chain) | function (all DOFs of a function) | dof.");
 DEFINE_string(dump_jacobian, "", "Write Ceres' Jacobian at the batch solution to FILE as 'row col value' lines (paper Fig. 3-4).");
+DEFINE_string(limit_mapping, "none", "none | scale: after the fit, scale and translate each joint trajectory whose range exceeds its URDF limits into them (the paper's §4), in the written trajectory files and the export.");
+DEFINE_string(export, "", "Also write DIR/unitree.csv: unitree_csv (rows at --rate: root xyz, root quaternion xyzw, joint positions in URDF order; no header).");
 DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
 
 namespace wavefit::tools {
@@ -169,6 +171,15 @@ int RunFit(const std::vector<std::string>& args) {
   std::string error;
   core::FitOptions options;
   if (!OptionsFromFlags(&options, &error)) return Fail(kName, error);
+  core::LimitMapping limit_mapping = core::LimitMapping::kNone;
+  if (!core::ParseLimitMapping(FLAGS_limit_mapping, &limit_mapping)) {
+    return Fail(kName, "--limit_mapping must be none or scale, got '" + FLAGS_limit_mapping + "'");
+  }
+  bool export_unitree_csv = false;
+  if (FLAGS_export == "unitree_csv") export_unitree_csv = true;
+  else if (!FLAGS_export.empty() && FLAGS_export != "none") {
+    return Fail(kName, "--export must be unitree_csv or none, got '" + FLAGS_export + "'");
+  }
 
   kinematics::Model model;
   if (!kinematics::LoadUrdf(FLAGS_model, &model, &error)) return Fail(kName, error);
@@ -217,6 +228,8 @@ int RunFit(const std::vector<std::string>& args) {
   output.markers_path = FLAGS_markers;
   output.model_path = FLAGS_model;
   output.markerset_path = FLAGS_markerset;
+  output.limit_mapping = limit_mapping;
+  output.export_unitree_csv = export_unitree_csv;
   if (!core::WriteFitOutputs(model, observations, data, options, result, output, &error)) {
     return Fail(kName, error);
   }

@@ -1,0 +1,111 @@
+// End to end: the CMU capture 85_02 fitted with the Unitree G1 model, the CMU 41-marker set on G1
+// and the per-link scales to the subject (configs/markersets/g1_cmu41.csv,
+// configs/robots/unitree_g1/scales_cmu.csv), at a robot control rate.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "tests/run_command.h"
+#include "tests/test_paths.h"
+
+namespace wavefit {
+namespace {
+
+using testing::FileExists;
+using testing::RunWavefit;
+using testing::SharedDataPath;
+using testing::SourcePath;
+
+const char* kG1Joints[] = {
+    "left_hip_pitch_joint",     "left_hip_roll_joint",       "left_hip_yaw_joint",       "left_knee_joint",
+    "left_ankle_pitch_joint",   "left_ankle_roll_joint",     "right_hip_pitch_joint",    "right_hip_roll_joint",
+    "right_hip_yaw_joint",      "right_knee_joint",          "right_ankle_pitch_joint",  "right_ankle_roll_joint",
+    "waist_yaw_joint",          "waist_roll_joint",          "waist_pitch_joint",        "left_shoulder_pitch_joint",
+    "left_shoulder_roll_joint", "left_shoulder_yaw_joint",   "left_elbow_joint",         "left_wrist_roll_joint",
+    "left_wrist_pitch_joint",   "left_wrist_yaw_joint",      "right_shoulder_pitch_joint", "right_shoulder_roll_joint",
+    "right_shoulder_yaw_joint", "right_elbow_joint",         "right_wrist_roll_joint",   "right_wrist_pitch_joint",
+    "right_wrist_yaw_joint"};
+
+std::string FirstLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+std::string G1Fit(const std::string& out, const std::string& extra) {
+  const std::string clip = SharedDataPath("c3d/cmu/85_02.c3d");
+  return "fit --markers=" + clip + " --end=1 --model=" + SourcePath("configs/robots/unitree_g1/g1_29dof.urdf") +
+         " --markerset=" + SourcePath("configs/markersets/g1_cmu41.csv") +
+         " --link_scales=" + SourcePath("configs/robots/unitree_g1/scales_cmu.csv") + " --rate=500 --out=" + out +
+         " " + extra;
+}
+
+TEST(RobotFit, CmuClipOnG1GivesUrdfJointTrajectoryWithinLimits) {
+  WAVEFIT_REQUIRE_SHARED_DATA(SharedDataPath("c3d/cmu/85_02.c3d"));
+  const std::string out = ::testing::TempDir() + "robot_fit_g1";
+  const auto result = RunWavefit(G1Fit(out, "--export=unitree_csv"));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+
+  // trajectory.csv: time, the six base coordinates, then G1's joints in URDF order.
+  std::string expected = "time,base_rx,base_ry,base_rz,base_x,base_y,base_z";
+  for (const char* joint : kG1Joints) expected += std::string(",") + joint;
+  EXPECT_EQ(FirstLine(out + "/trajectory.csv"), expected);
+
+  std::ifstream report_file(out + "/report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  ASSERT_TRUE(report.contains("limits"));
+  const nlohmann::json& limits = report["limits"];
+  EXPECT_EQ(limits["rate_hz"].get<double>(), 500);
+  EXPECT_EQ(limits["joints"].size(), 29u);
+  EXPECT_TRUE(limits["joints"].contains("left_knee_joint"));
+  const double kHalfDegree = 0.5 * M_PI / 180;
+  EXPECT_LE(limits["worst_position_violation"].get<double>(), kHalfDegree) << limits["worst_joint"];
+  for (const auto& [name, joint] : limits["joints"].items()) {
+    EXPECT_LE(joint["worst_position_violation"].get<double>(), kHalfDegree) << name;
+    EXPECT_TRUE(joint.contains("max_abs_velocity")) << name;
+  }
+  // A plausible fit of the real capture with the scaled robot (measured 24 mm).
+  EXPECT_LT(report["marker_rms_m"].get<double>(), 0.04);
+
+  // unitree.csv: one row per output sample, 3 + 4 + 29 values.
+  std::ifstream csv(out + "/unitree.csv");
+  std::string line;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    if (rows == 1) {
+      int commas = 0;
+      for (char c : line) commas += c == ',';
+      EXPECT_EQ(commas + 1, 36);
+    }
+  }
+  EXPECT_EQ(rows, limits["samples"].get<int>());
+}
+
+TEST(RobotFit, ScaleMappingPutsEveryJointInsideItsRange) {
+  WAVEFIT_REQUIRE_SHARED_DATA(SharedDataPath("c3d/cmu/85_02.c3d"));
+  const std::string out = ::testing::TempDir() + "robot_fit_g1_mapped";
+  const auto result = RunWavefit(G1Fit(out, "--joint_limits=none --limit_mapping=scale --method=bspline --level=3"));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  std::ifstream report_file(out + "/report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  EXPECT_EQ(report["limits"]["mapping"], "scale");
+  EXPECT_EQ(report["limits"]["position_violations"].get<int>(), 0);
+}
+
+TEST(RobotFit, RejectsUnknownMappingAndExport) {
+  const auto mapping = RunWavefit("fit --markers=x.c3d --model=x.urdf --markerset=x.csv --out=x --limit_mapping=clip");
+  EXPECT_NE(mapping.exit_code, 0);
+  EXPECT_NE(mapping.output.find("--limit_mapping"), std::string::npos) << mapping.output;
+  const auto format = RunWavefit("fit --markers=x.c3d --model=x.urdf --markerset=x.csv --out=x --export=bvh");
+  EXPECT_NE(format.exit_code, 0);
+  EXPECT_NE(format.output.find("--export"), std::string::npos) << format.output;
+}
+
+}  // namespace
+}  // namespace wavefit
