@@ -14,6 +14,7 @@ fit) and wavelet. Written into --out (the list is printed):
                           model's URDF (every marker for the base_* coordinates); the gaps are
                           read from the first DIR's markers file (a .trc directly; a .c3d is
                           converted with `wavefit markers`; without it no shading is drawn).
+                          With --truth=truth.csv (`wavefit synth`) the truth is drawn dotted.
   fig6_marker_error.png   the paper's average marker error per frame (report.json
                           per_frame_error_m, mm) over time, one curve per DIR.
   active_wavelets_<n>.png per DIR with wavelets: per-frame marker RMS with the refinement
@@ -222,7 +223,7 @@ def save(fig, out, name, written):
     written.append(path)
 
 
-def fig5(fits, dof, out, wavefit, written, notes):
+def fig5(fits, dof, out, wavefit, written, notes, truth=None):
     header = fits[0].header
     if dof is None:
         dof = header[7] if len(header) > 7 else header[1]
@@ -231,7 +232,7 @@ def fig5(fits, dof, out, wavefit, written, notes):
                          % (dof, fits[0].path, ", ".join(header[1:10])))
     linear = dof in ("base_x", "base_y", "base_z")
     scale, unit = (1.0, "m") if linear else (180.0 / math.pi, "deg")
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, ax = plt.subplots(figsize=(12, 4.5))
     t_all = []
     for fit in fits:
         if dof not in fit.header:
@@ -241,6 +242,13 @@ def fig5(fits, dof, out, wavefit, written, notes):
         t_all.append(t)
         ax.plot(t, scale * fit.data[:, fit.header.index(dof)], label=fit.label,
                 **style(fit, fits))
+    if truth:
+        t_header, t_data = read_csv_table(truth)
+        if dof in t_header:
+            ax.plot(t_data[:, 0], scale * t_data[:, t_header.index(dof)], color="black", lw=0.8,
+                    ls=":", label="truth", zorder=5)
+        else:
+            notes.append("fig5: %s has no column %s" % (truth, dof))
     markers = dependent_markers(fits[0], dof)
     (vis, reason) = marker_visibility(fits[0], wavefit) if markers else (None, "no model/markerset")
     if vis is not None and t_all:
@@ -270,12 +278,12 @@ def fig5(fits, dof, out, wavefit, written, notes):
     ax.set_ylabel("%s (%s)" % (dof, unit))
     ax.set_title("Fig. 5: %s over time" % dof)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     save(fig, out, "fig5_%s.png" % dof, written)
 
 
 def fig6(fits, out, written):
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, ax = plt.subplots(figsize=(12, 4.5))
     for fit in fits:
         e = np.array([np.nan if x is None else x for x in fit.report["per_frame_error_m"]], float)
         ax.plot(fit.frame_times(e), 1e3 * e, label="%s (RMS %.2f mm)" %
@@ -285,7 +293,7 @@ def fig6(fits, out, written):
     ax.set_title("Fig. 6: marker error per frame")
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     save(fig, out, "fig6_marker_error.png", written)
 
 
@@ -450,6 +458,8 @@ def main(argv=None):
     parser.add_argument("dirs", nargs="*", metavar="DIR", help="wavefit fit output folders")
     parser.add_argument("--out", required=True, help="folder for the PNG files")
     parser.add_argument("--dof", default=None, help="coordinate of Fig. 5 (default: first joint)")
+    parser.add_argument("--truth", default=None,
+                        help="truth CSV (`wavefit synth`): drawn in Fig. 5 as a dotted line")
     parser.add_argument("--basis", default=None, help="`wavefit basis --samples` CSV for Fig. 2")
     parser.add_argument("--jacobian", default=None, help="`wavefit fit --dump_jacobian` file")
     parser.add_argument("--structural", action="store_true",
@@ -472,7 +482,7 @@ def main(argv=None):
             return 1
     if fits:
         unique_labels(fits)
-        fig5(fits, args.dof, args.out, args.wavefit, written, notes)
+        fig5(fits, args.dof, args.out, args.wavefit, written, notes, args.truth)
         fig6(fits, args.out, written)
         for k, fit in enumerate(fits):
             active_wavelets(fit, k, args.out, written)

@@ -107,7 +107,8 @@ class ScriptsTest(unittest.TestCase):
         figs = os.path.join(self.dir, "figs")
         out = run([PYTHON, os.path.join(SOURCE_DIR, "tools", "plot_fit.py"), "--out=" + figs,
                    "--wavefit=" + WAVEFIT, "--dof=l_elbow_flexion", "--basis=" + samples,
-                   "--jacobian=" + jacobian] + fits)
+                   "--jacobian=" + jacobian, "--truth=" + os.path.join(self.synth, "truth.csv")]
+                  + fits)
         written = [l.strip() for l in out.splitlines() if l.strip()]
         names = sorted(os.path.basename(p) for p in written)
         for expected in ("fig5_l_elbow_flexion.png", "fig6_marker_error.png",
