@@ -16,6 +16,7 @@
 #include "kinematics/forward_kinematics.h"
 #include "residuals/coefficient_layout.h"
 #include "residuals/frame_kinematics.h"
+#include "residuals/frame_residual.h"
 #include "residuals/marker_residual.h"
 #include "residuals/smoothness_prior.h"
 
@@ -78,14 +79,47 @@ SolveOutput SolveFixedBasis(const kinematics::Model& model,
   }
   residuals::FrameKinematics cache(&model, &layout, std::move(frames), options.num_threads);
 
+  // Per-frame compression gives Ceres the same Gauss-Newton model from far fewer rows; a robust
+  // loss needs the individual marker residuals.
+  const bool compress = options.compress_frames && options.robust_loss == "none" &&
+                        options.block_layout == BlockLayout::kChain;
+  std::unique_ptr<residuals::FrameCompression> compression;
+  if (compress) {
+    std::vector<std::vector<residuals::FrameObservation>> per_frame(observations.num_frames());
+    for (const Observation& o : observations.list) per_frame[o.frame].push_back({o.marker, o.y_W});
+    compression = std::make_unique<residuals::FrameCompression>(&cache, std::move(per_frame));
+  }
   ceres::Problem::Options problem_options;
-  problem_options.evaluation_callback = &cache;
+  problem_options.evaluation_callback =
+      compress ? static_cast<ceres::EvaluationCallback*>(compression.get()) : &cache;
   ceres::Problem problem(problem_options);
   ceres::LossFunction* loss = MakeLoss(options);
   std::vector<double*> blocks;
-  for (const Observation& o : observations.list) {
-    auto cost = residuals::MarkerResidual::Create(&cache, &layout, o.frame, o.marker, o.y_W, &blocks);
-    problem.AddResidualBlock(cost.release(), loss, blocks);
+  if (compress) {
+    std::vector<int> chain_of_dof(model.num_dofs());
+    for (int c = 0; c < layout.num_chains(); ++c) {
+      for (int dof : layout.chain_dofs(c)) chain_of_dof[dof] = c;
+    }
+    for (int k = 0; k < observations.num_frames(); ++k) {
+      const int begin = observations.frame_begin[k], end = observations.frame_begin[k + 1];
+      if (begin == end) continue;
+      // The chains some visible marker of this frame depends on; the others carry no data.
+      std::vector<bool> seen(layout.num_chains(), false);
+      seen[0] = true;
+      for (int i = begin; i < end; ++i) {
+        for (int dof : model.marker_dofs(observations.list[i].marker)) seen[chain_of_dof[dof]] = true;
+      }
+      for (int c = 0; c < layout.num_chains(); ++c) {
+        if (!seen[c]) continue;
+        auto cost = residuals::FrameResidual::Create(compression.get(), &layout, k, c, &blocks);
+        problem.AddResidualBlock(cost.release(), nullptr, blocks);
+      }
+    }
+  } else {
+    for (const Observation& o : observations.list) {
+      auto cost = residuals::MarkerResidual::Create(&cache, &layout, o.frame, o.marker, o.y_W, &blocks);
+      problem.AddResidualBlock(cost.release(), loss, blocks);
+    }
   }
   // Prior: lambda/2 rate int |q^(m)(t)|^2 dt = lambda/2 rate T^(1-2m) int |f^(m)(s)|^2 ds.
   const int m = options.smooth_order;

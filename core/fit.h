@@ -51,6 +51,10 @@ struct FitOptions {
   uint32_t seed = 1;
 
   BlockLayout block_layout = BlockLayout::kChain;
+  /// Give Ceres each frame's markers compressed to one residual per chain (FrameResidual: the
+  /// same cost, gradient and Gauss-Newton matrix, fewer rows) instead of one per observation.
+  /// Needs the chain layout and no robust loss; otherwise MarkerResidual is used.
+  bool compress_frames = true;
 
   Method method = Method::kWavelet;
   int degree = 3;            ///< B-spline degree m of the basis (1..5).
