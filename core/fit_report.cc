@@ -175,9 +175,21 @@ bool WriteFitOutputs(const kinematics::Model& model,
         {"mapping_scale", map.scale},
         {"mapping_offset", map.offset}};
   }
+  // The marker error of the mapped trajectory (the fit's own error is marker_rms_m above).
+  nlohmann::json mapped_rms(nullptr), mapped_max(nullptr);
+  if (output.limit_mapping != LimitMapping::kNone && observations.num_frames() >= 2) {
+    Eigen::MatrixXd frames_q = trajectory.Evaluate(observations.times, 0);
+    ApplyLimitMapping(model, maps, 0, &frames_q);
+    const FitErrors mapped = ComputeFitErrors(
+        model, observations, Trajectory::FromSamples(observations.times, frames_q, model.dof_names()));
+    mapped_rms = mapped.marker_rms_m;
+    mapped_max = mapped.max_error_m;
+  }
   report["limits"] = {{"rate_hz", output.output_rate > 0 ? output.output_rate : observations.rate},
                       {"samples", times.size()},
                       {"mapping", LimitMappingName(output.limit_mapping)},
+                      {"mapped_marker_rms_m", mapped_rms},
+                      {"mapped_max_error_m", mapped_max},
                       {"units", "rad, rad/s, rad/s^2 (m, m/s, m/s^2 for prismatic joints)"},
                       {"position_violations", limits.position_violations},
                       {"worst_position_violation", limits.worst_position_violation},

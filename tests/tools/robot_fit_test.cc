@@ -96,6 +96,8 @@ TEST(RobotFit, ScaleMappingPutsEveryJointInsideItsRange) {
   const nlohmann::json report = nlohmann::json::parse(report_file);
   EXPECT_EQ(report["limits"]["mapping"], "scale");
   EXPECT_EQ(report["limits"]["position_violations"].get<int>(), 0);
+  // The mapped trajectory's own marker error is reported beside the fit's.
+  EXPECT_TRUE(report["limits"]["mapped_marker_rms_m"].is_number());
 }
 
 TEST(RobotFit, RejectsUnknownMappingAndExport) {
