@@ -100,6 +100,31 @@ TEST(RobotFit, ScaleMappingPutsEveryJointInsideItsRange) {
   EXPECT_TRUE(report["limits"]["mapped_marker_rms_m"].is_number());
 }
 
+TEST(RobotFit, CmuClipOnH1WithoutWristsOrAnkleRollStillFits) {
+  WAVEFIT_REQUIRE_SHARED_DATA(SharedDataPath("c3d/cmu/85_02.c3d"));
+  const std::string out = ::testing::TempDir() + "robot_fit_h1";
+  const auto result = RunWavefit("fit --markers=" + SharedDataPath("c3d/cmu/85_02.c3d") + " --end=1 --model=" +
+                                 SourcePath("configs/robots/unitree_h1/h1.urdf") +
+                                 " --markerset=" + SourcePath("configs/markersets/h1_cmu41.csv") +
+                                 " --link_scales=" + SourcePath("configs/robots/unitree_h1/scales_cmu.csv") +
+                                 " --rate=500 --export=unitree_csv --out=" + out);
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  std::ifstream report_file(out + "/report.json");
+  const nlohmann::json report = nlohmann::json::parse(report_file);
+  EXPECT_EQ(report["limits"]["joints"].size(), 19u);
+  EXPECT_LE(report["limits"]["worst_position_violation"].get<double>(), 0.5 * M_PI / 180);
+  // Every marker, including those on the wristless forearm and the one-axis ankle, has an error.
+  EXPECT_EQ(report["per_marker_rms_m"].size(), 41u);
+  EXPECT_TRUE(report["per_marker_rms_m"]["LWRB"].is_number());
+  EXPECT_LT(report["marker_rms_m"].get<double>(), 0.05);
+  std::ifstream csv(out + "/unitree.csv");
+  std::string line;
+  std::getline(csv, line);
+  int commas = 0;
+  for (char c : line) commas += c == ',';
+  EXPECT_EQ(commas + 1, 7 + 19);
+}
+
 TEST(RobotFit, RejectsUnknownMappingAndExport) {
   const auto mapping = RunWavefit("fit --markers=x.c3d --model=x.urdf --markerset=x.csv --out=x --limit_mapping=clip");
   EXPECT_NE(mapping.exit_code, 0);
