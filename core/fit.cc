@@ -42,15 +42,13 @@ struct SolveOutput {
   int iterations = 0;
   double seconds = 0;
   std::string termination;
-  std::string jacobian;  // "row col value" lines at the solution, when asked for
+  ceres::CRSMatrix jacobian;  // at the solution, when asked for
 };
 
 // Ceres' Jacobian (marker rows, then prior and plug-in rows) at the current point as text:
 // a "# rows cols nonzeros" line, then one "row col value" line per stored entry (the CRS matrix
 // in triplets; columns ordered as Ceres orders the parameter blocks).
-std::string JacobianText(ceres::Problem* problem) {
-  ceres::CRSMatrix jacobian;
-  problem->Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &jacobian);
+std::string JacobianText(const ceres::CRSMatrix& jacobian) {
   std::string text = "# " + std::to_string(jacobian.num_rows) + " " + std::to_string(jacobian.num_cols) + " " +
                      std::to_string(jacobian.values.size()) + "\n";
   char line[96];
@@ -156,7 +154,9 @@ SolveOutput SolveFixedBasis(const kinematics::Model& model,
   ceres::Solve(solver_options, &problem, &summary);
   *coefficients = layout.ToMatrix();
   SolveOutput output;
-  if (!options.dump_jacobian.empty()) output.jacobian = JacobianText(&problem);
+  if (!options.dump_jacobian.empty()) {
+    problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &output.jacobian);
+  }
   output.cost = summary.final_cost;
   output.iterations = static_cast<int>(summary.iterations.size()) - 1;
   output.seconds = summary.total_time_in_seconds;
@@ -251,6 +251,7 @@ bool FitBatch(const kinematics::Model& model,
   std::vector<bool> refined(observations.num_frames(), false);
   std::vector<double> previous_rms;
   int added = 0, removed = 0;
+  ceres::CRSMatrix last_jacobian;
   for (int round = 0;; ++round) {
     const auto round_start = Clock::now();
     const SolveOutput solve =
@@ -259,7 +260,7 @@ bool FitBatch(const kinematics::Model& model,
     result->solver_seconds += solve.seconds;
     result->termination = solve.termination;
     result->final_cost = solve.cost;
-    result->jacobian = solve.jacobian;
+    last_jacobian = solve.jacobian;
     const FitErrors errors = ComputeFitErrors(model, observations, to_trajectory(coefficients));
     RoundSummary summary = MakeRound(round, basis, solve, errors, SecondsSince(round_start));
     summary.added = added;
@@ -325,6 +326,7 @@ bool FitBatch(const kinematics::Model& model,
     coefficients = Remap(old_active, coefficients, basis);
   }
   result->trajectory = to_trajectory(coefficients);
+  if (!options.dump_jacobian.empty()) result->jacobian = JacobianText(last_jacobian);
   return true;
 }
 

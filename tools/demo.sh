@@ -19,8 +19,17 @@ echo "wrote $out/basis_level3_samples.csv"
 
 for method in wavelet sequential; do
   echo "== wavefit fit --method=$method on the first 3 s of data/cmu_85_02.c3d"
-  "$bin" fit "${clip[@]}" "${model[@]}" --method="$method" --out="$out/$method"
+  extra=()
+  [ "$method" = wavelet ] && extra=(--dump_jacobian="$out/wavelet_jacobian.txt")
+  "$bin" fit "${clip[@]}" "${model[@]}" --method="$method" --out="$out/$method" "${extra[@]}"
 done
+echo "== wavefit fit --method=bspline --level=3 (the coarse basis alone, the paper's green curve)"
+"$bin" fit "${clip[@]}" "${model[@]}" --method=bspline --level=3 --out="$out/bspline3"
+
+echo "== Figures like the paper's (Fig. 2-6, active wavelets, per-marker errors)"
+/usr/bin/python3 tools/plot_fit.py --out="$out/figures" --dof=r_elbow_flexion \
+  --basis="$out/basis_level3_samples.csv" --jacobian="$out/wavelet_jacobian.txt" \
+  "$out/sequential" "$out/bspline3" "$out/wavelet"
 
 echo
 echo "== Summary (model not calibrated to the subject: centimetres of model error remain)"
@@ -28,11 +37,11 @@ echo "== Summary (model not calibrated to the subject: centimetres of model erro
 import json, sys
 out = sys.argv[1]
 print(f"{'method':<11} {'marker RMS mm':>14} {'max mm':>8} {'RMS jerk rad/s^3':>17} {'seconds':>8}")
-for method in ("wavelet", "sequential"):
+for method in ("wavelet", "bspline3", "sequential"):
     r = json.load(open(f"{out}/{method}/report.json"))
     print(f"{method:<11} {r['marker_rms_m']*1e3:14.2f} {r['max_error_m']*1e3:8.1f} "
           f"{r['rms_jerk_rad_s3']:17.1f} {r['total_seconds']:8.2f}")
 PY
 echo
-echo "Results are in $out/: trajectory.csv (+ _vel, _acc), coefficients.json, report.json and"
-echo "markers_fit.trc for each method."
+echo "Results are in $out/: per method trajectory.csv (+ _vel, _acc), coefficients.json,"
+echo "report.json and markers_fit.trc; figures in $out/figures/."
