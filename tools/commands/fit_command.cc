@@ -64,8 +64,10 @@ void RegisterTermFlags() {
     for (const auto& option : term.options) {
       auto* current = new std::string(option.default_value);
       auto* defaults = new std::string(option.default_value);
-      new gflags::FlagRegisterer(strdup(option.name.c_str()), strdup(option.help.c_str()),
-                                 __FILE__, current, defaults);
+      // gflags keeps the name, help and storage pointers for the life of the program; the
+      // registerer itself is only the act of registering.
+      gflags::FlagRegisterer registerer(strdup(option.name.c_str()), strdup(option.help.c_str()),
+                                        __FILE__, current, defaults);
     }
   }
 }
