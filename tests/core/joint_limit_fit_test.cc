@@ -1,0 +1,99 @@
+// Soft joint limits in the batch fit: a capture whose true motion leaves a joint's range is fitted
+// inside the range (within 0.5 deg at a 500 Hz control rate) with the plug-in, and not without it.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "core/fit.h"
+#include "core/io/marker_matching.h"
+#include "core/synth.h"
+#include "kinematics/marker_set.h"
+#include "kinematics/urdf_loader.h"
+#include "tests/test_paths.h"
+
+namespace wavefit::core {
+namespace {
+
+using testing::SourcePath;
+
+kinematics::Model LoadPerformer(const std::string& urdf_text) {
+  kinematics::Model model;
+  std::string error;
+  EXPECT_TRUE(kinematics::LoadUrdfString(urdf_text, "performer.urdf", kinematics::UrdfOptions(), &model, &error,
+                                         nullptr))
+      << error;
+  EXPECT_TRUE(kinematics::LoadMarkerSet(SourcePath("configs/markersets/performer_cmu41.csv"), &model, &error))
+      << error;
+  return model;
+}
+
+std::shared_ptr<const residuals::ResidualTerm> SoftLimits() {
+  for (const auto& term : residuals::RegisteredResidualTerms()) {
+    if (term.name != "joint_soft_limit") continue;
+    std::string error;
+    auto created = term.create({{"joint_limits", "soft"}, {"limit_weight", "100"}, {"limit_margin_deg", "1"}}, &error);
+    EXPECT_TRUE(error.empty()) << error;
+    return created;
+  }
+  ADD_FAILURE() << "joint_soft_limit is not registered";
+  return nullptr;
+}
+
+TEST(JointLimitFit, SoftLimitsKeepTheTrajectoryInsideANarrowedRange) {
+  std::ifstream in(SourcePath("configs/models/performer.urdf"));
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string original = buffer.str();
+  const kinematics::Model truth_model = LoadPerformer(original);
+  SynthOptions synth;
+  synth.duration_s = 2;
+  synth.noise_mm = 0.5;
+  synth.amplitude = 0.8;
+  synth.seed = 6;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(truth_model, synth, &capture, &error)) << error;
+  const int dof = truth_model.FindDof("r_elbow_flexion");
+  ASSERT_GE(dof, 0);
+  const double truth_max = capture.truth.col(dof).maxCoeff();
+  // The robot's elbow stops 10 degrees short of what the performer did.
+  const double upper = truth_max - 10 * M_PI / 180;
+  const std::string old_limit = "<limit lower=\"-0.0873\" upper=\"2.6180\"";
+  const size_t joint = original.find("<joint name=\"r_elbow_flexion\"");
+  const size_t at = original.find(old_limit, joint);
+  ASSERT_NE(at, std::string::npos);
+  std::string narrowed = original;
+  narrowed.replace(at, old_limit.size(), "<limit lower=\"-0.0873\" upper=\"" + std::to_string(upper) + "\"");
+  const kinematics::Model model = LoadPerformer(narrowed);
+  ASSERT_NEAR(model.dof_limits(dof).upper, upper, 1e-6);
+
+  std::vector<std::string> names;
+  for (const auto& m : model.markers()) names.push_back(m.name);
+  io::MarkerMatch match;
+  ASSERT_TRUE(io::MatchMarkers(capture.markers, names, {}, &match, &error)) << error;
+  Observations observations;
+  ASSERT_TRUE(MakeObservations(model, capture.markers, match, &observations, &error)) << error;
+  std::vector<double> control_times;
+  for (double t = 0; t <= observations.duration(); t += 1.0 / 500) control_times.push_back(t);
+
+  auto worst_excess_deg = [&](bool soft) {
+    FitOptions options;
+    if (soft) options.terms.push_back(SoftLimits());
+    FitResult result;
+    std::string fit_error;
+    EXPECT_TRUE(FitTrajectory(model, observations, options, &result, &fit_error)) << fit_error;
+    const Eigen::VectorXd q = result.trajectory.Evaluate(control_times, 0).col(dof);
+    return (q.maxCoeff() - upper) * 180 / M_PI;
+  };
+  const double soft = worst_excess_deg(true);
+  const double free = worst_excess_deg(false);
+  RecordProperty("soft_excess_deg", std::to_string(soft));
+  RecordProperty("unconstrained_excess_deg", std::to_string(free));
+  EXPECT_LT(soft, 0.5);
+  EXPECT_GT(free, 0.5);
+}
+
+}  // namespace
+}  // namespace wavefit::core
