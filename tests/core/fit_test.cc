@@ -11,11 +11,14 @@
 #include "core/synth.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/urdf_loader.h"
+#include "tests/core/fit_test_support.h"
 #include "tests/test_paths.h"
 
 namespace wavefit::core {
 namespace {
 
+using testing::DefaultTerms;
+using testing::ObservationsOf;
 using testing::SourcePath;
 
 // The shipped performer (38 DOF) with the CMU 41-marker set.
@@ -28,36 +31,11 @@ kinematics::Model Performer() {
   return model;
 }
 
-Observations ObservationsOf(const kinematics::Model& model, const io::MarkerData& data) {
-  std::vector<std::string> names;
-  for (const auto& m : model.markers()) names.push_back(m.name);
-  io::MarkerMatch match;
-  std::string error;
-  EXPECT_TRUE(io::MatchMarkers(data, names, {}, &match, &error)) << error;
-  Observations observations;
-  EXPECT_TRUE(MakeObservations(model, data, match, &observations, &error)) << error;
-  return observations;
-}
-
 // RMS over frames and joint DOFs (6...) of the fitted minus the true angles, degrees.
 double JointRmsDeg(const FitResult& result, const SynthCapture& capture) {
   const Eigen::MatrixXd q = result.trajectory.Evaluate(capture.times, 0);
   const Eigen::MatrixXd error = (q - capture.truth).rightCols(q.cols() - 6);
   return std::sqrt(error.squaredNorm() / error.size()) * 180 / M_PI;
-}
-
-// The residual plug-ins with their default options, as `wavefit fit` adds them (soft joint limits).
-std::vector<std::shared_ptr<const residuals::ResidualTerm>> DefaultTerms() {
-  std::vector<std::shared_ptr<const residuals::ResidualTerm>> terms;
-  for (const auto& term : residuals::RegisteredResidualTerms()) {
-    residuals::OptionValues values;
-    for (const auto& option : term.options) values[option.name] = option.default_value;
-    std::string error;
-    auto created = term.create(values, &error);
-    EXPECT_TRUE(error.empty()) << error;
-    if (created) terms.push_back(std::move(created));
-  }
-  return terms;
 }
 
 FitResult Fit(const kinematics::Model& model, const Observations& observations, FitOptions options) {

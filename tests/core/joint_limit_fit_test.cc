@@ -11,6 +11,7 @@
 #include "core/synth.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/urdf_loader.h"
+#include "tests/core/fit_test_support.h"
 #include "tests/test_paths.h"
 
 namespace wavefit::core {
@@ -27,18 +28,6 @@ kinematics::Model LoadPerformer(const std::string& urdf_text) {
   EXPECT_TRUE(kinematics::LoadMarkerSet(SourcePath("configs/markersets/performer_cmu41.csv"), &model, &error))
       << error;
   return model;
-}
-
-std::shared_ptr<const residuals::ResidualTerm> SoftLimits() {
-  for (const auto& term : residuals::RegisteredResidualTerms()) {
-    if (term.name != "joint_soft_limit") continue;
-    std::string error;
-    auto created = term.create({{"joint_limits", "soft"}, {"limit_weight", "100"}, {"limit_margin_deg", "1"}}, &error);
-    EXPECT_TRUE(error.empty()) << error;
-    return created;
-  }
-  ADD_FAILURE() << "joint_soft_limit is not registered";
-  return nullptr;
 }
 
 TEST(JointLimitFit, SoftLimitsKeepTheTrajectoryInsideANarrowedRange) {
@@ -69,18 +58,14 @@ TEST(JointLimitFit, SoftLimitsKeepTheTrajectoryInsideANarrowedRange) {
   const kinematics::Model model = LoadPerformer(narrowed);
   ASSERT_NEAR(model.dof_limits(dof).upper, upper, 1e-6);
 
-  std::vector<std::string> names;
-  for (const auto& m : model.markers()) names.push_back(m.name);
-  io::MarkerMatch match;
-  ASSERT_TRUE(io::MatchMarkers(capture.markers, names, {}, &match, &error)) << error;
-  Observations observations;
-  ASSERT_TRUE(MakeObservations(model, capture.markers, match, &observations, &error)) << error;
+  const Observations observations = testing::ObservationsOf(model, capture.markers);
   std::vector<double> control_times;
   for (double t = 0; t <= observations.duration(); t += 1.0 / 500) control_times.push_back(t);
 
   auto worst_excess_deg = [&](bool soft) {
     FitOptions options;
-    if (soft) options.terms.push_back(SoftLimits());
+    if (soft) options.terms = testing::DefaultTerms();  // soft limits, weight 100, margin 1 deg
+    EXPECT_EQ(options.terms.size(), soft ? 1u : 0u);
     FitResult result;
     std::string fit_error;
     EXPECT_TRUE(FitTrajectory(model, observations, options, &result, &fit_error)) << fit_error;
