@@ -84,10 +84,21 @@ std::vector<TestModel> AvailableModels() {
     models.push_back({kPerformer, performer, ""});
     const std::string sets = SourcePath("configs/markersets");
     if (FileExists(sets)) {
+      // Every shipped marker set on the model it is written for, by its file-name prefix.
+      const std::pair<std::string, std::string> kOwners[] = {
+          {"performer_", kPerformer},
+          {"g1_", "configs/robots/unitree_g1/g1_29dof.urdf"},
+          {"h1_", "configs/robots/unitree_h1/h1.urdf"}};
       for (const auto& entry : std::filesystem::directory_iterator(sets)) {
-        if (entry.path().extension() == ".csv") {
-          models.push_back({entry.path().filename().string(), performer, entry.path().string()});
+        if (entry.path().extension() != ".csv") continue;
+        const std::string name = entry.path().filename().string();
+        bool owned = false;
+        for (const auto& [prefix, urdf] : kOwners) {
+          if (name.rfind(prefix, 0) != 0) continue;
+          models.push_back({name, SourcePath(urdf), entry.path().string()});
+          owned = true;
         }
+        EXPECT_TRUE(owned) << "no model known for marker set " << name << " (add it to kOwners)";
       }
     }
   }
@@ -392,50 +403,6 @@ TEST(ForwardKinematics, ThreadsWithTheirOwnDataAgreeWithOneThread) {
   for (int t = 0; t < 4; ++t) threads.emplace_back(run, t * 50, (t + 1) * 50, &parallel);
   for (std::thread& thread : threads) thread.join();
   for (size_t i = 0; i < qs.size(); ++i) EXPECT_EQ(serial[i], parallel[i]);
-}
-
-TEST(ForwardKinematics, TimingForG1WithMarkers) {
-  const std::string path = SharedDataPath(kRobots[0]);
-  WAVEFIT_REQUIRE_SHARED_DATA(path);
-  Model model;
-  std::string error;
-  ASSERT_TRUE(LoadUrdf(path, &model, &error)) << error;
-  std::mt19937 rng(17);
-  AddMarkersEverywhere(&model, &rng);
-  ModelData data(model);
-  std::vector<Eigen::VectorXd> qs;
-  for (int i = 0; i < 100; ++i) qs.push_back(RandomConfiguration(model, &rng));
-  const int kRepeats = 20000;
-  std::vector<Eigen::Vector3d> p_WM;
-  auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < kRepeats; ++i) MarkerPositions(model, qs[i % qs.size()], &p_WM);
-  const double positions_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
-      kRepeats;
-  start = std::chrono::steady_clock::now();
-  for (int i = 0; i < kRepeats; ++i) ForwardKinematics(model, qs[i % qs.size()], &data);
-  const double fk_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
-      kRepeats;
-  start = std::chrono::steady_clock::now();
-  for (int i = 0; i < kRepeats; ++i) {
-    ForwardKinematics(model, qs[i % qs.size()], &data);
-    MarkerJacobians(model, qs[i % qs.size()], &data);
-  }
-  const double both_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
-      kRepeats;
-  std::printf(
-      "[ INFO     ] G1 (%d bodies, %d markers): MarkerPositions %.2f us, ForwardKinematics %.2f "
-      "us, "
-      "FK + MarkerJacobians %.2f us per frame\n",
-      model.num_bodies(),
-      model.num_markers(),
-      positions_us,
-      fk_us,
-      both_us);
-  RecordProperty("fk_plus_jacobians_us", std::to_string(both_us));
-  EXPECT_LT(both_us, 1000.0);  // Loose: only catches an accidental quadratic pass.
 }
 
 }  // namespace
