@@ -286,4 +286,12 @@ Eigen::SparseMatrix<double> MultiresolutionBasis::Omega(int derivative) const {
   return Eigen::SparseMatrix<double>(s.transpose()) * gs;
 }
 
+int MultiresolutionBasis::finest_level() const {
+  int finest = coarse_level_;
+  for (const FunctionId& id : active_) {
+    if (id.is_wavelet) finest = std::max(finest, id.level + 1);
+  }
+  return finest;
+}
+
 }  // namespace wavefit::basis

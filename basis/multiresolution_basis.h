@@ -40,6 +40,10 @@ class MultiresolutionBasis {
   int num_coarse() const { return num_coarse_; }
   /// NumBSplines(m, K): the size of V^K, of Synthesize's output and of a full active set.
   int num_fine() const;
+  /// Level of the finest knot grid the active functions live on: L with no wavelets, else
+  /// 1 + the finest active wavelet level (wavelets of level j are splines of V^(j+1)). Every
+  /// active function is a polynomial on each of its 2^finest_level() intervals.
+  int finest_level() const;
   int num_active() const { return static_cast<int>(active_.size()); }
 
   /// Coarse B-splines first (by index), then active wavelets sorted by (level, index).

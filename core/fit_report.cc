@@ -49,10 +49,10 @@ nlohmann::json NumberOrNull(double value) {
 
 bool WriteFitOutputs(const kinematics::Model& model,
                      const Observations& observations,
-                     const io::MarkerData& data,
                      const FitOptions& options,
                      const FitResult& result,
                      const FitOutputOptions& output,
+                     FitErrors* errors_out,
                      std::string* error) {
   if (!io::MakeDirectories(output.directory, error)) return false;
   const std::string dir = output.directory + "/";
@@ -196,7 +196,7 @@ bool WriteFitOutputs(const kinematics::Model& model,
                       {"worst_joint", limits.worst_joint},
                       {"velocity_violations", limits.velocity_violations},
                       {"joints", limit_joints}};
-  (void)data;
+  if (errors_out != nullptr) *errors_out = errors;
   return io::WriteFileAtomically(dir + "report.json", report.dump(1) + "\n", error);
 }
 

@@ -35,13 +35,14 @@ std::vector<double> OutputTimes(const Observations& observations, double output_
 /// the comparison tables.
 double RmsJerk(const Trajectory& trajectory, double rate);
 
-/// Writes every output file of a fit. @returns false with a one-line error naming the file.
+/// Writes every output file of a fit; `errors` (may be null) receives the fit's errors as
+/// reported. @returns false with a one-line error naming the file.
 bool WriteFitOutputs(const kinematics::Model& model,
                      const Observations& observations,
-                     const io::MarkerData& data,
                      const FitOptions& options,
                      const FitResult& result,
                      const FitOutputOptions& output,
+                     FitErrors* errors,
                      std::string* error);
 
 }  // namespace wavefit::core

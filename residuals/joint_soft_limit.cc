@@ -67,10 +67,7 @@ class JointSoftLimitTerm : public ResidualTerm {
 
   int AddTo(const TermContext& context) const override {
     // Samples: every frame and every knot of the finest active level.
-    int finest = context.basis->coarse_level();
-    for (const auto& id : context.basis->active()) {
-      if (id.is_wavelet) finest = std::max(finest, id.level + 1);
-    }
+    const int finest = context.basis->finest_level();
     std::set<double> samples(context.frame_s.begin(), context.frame_s.end());
     for (int i = 0; i <= (1 << finest); ++i) samples.insert(static_cast<double>(i) / (1 << finest));
     std::vector<int> limited_chains;

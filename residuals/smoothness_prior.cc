@@ -12,11 +12,7 @@ namespace wavefit::residuals {
 
 std::vector<QuadratureNode> SmoothnessQuadrature(const basis::MultiresolutionBasis& basis,
                                                  int derivative) {
-  // The finest knot grid among the active functions: wavelets of level j live in V^(j+1).
-  int finest = basis.coarse_level();
-  for (const auto& id : basis.active()) {
-    if (id.is_wavelet) finest = std::max(finest, id.level + 1);
-  }
+  const int finest = basis.finest_level();
   const int points = std::max(1, basis.degree() - derivative + 1);
   std::vector<double> nodes, weights;
   basis::GaussLegendre(points, &nodes, &weights);  // on [-1, 1]

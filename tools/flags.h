@@ -17,3 +17,21 @@ DECLARE_double(end);          // End of the time window, s (negative: to the end
 DECLARE_int32(seed);          // Random seed.
 DECLARE_int32(degree);        // B-spline degree (basis, fit).
 DECLARE_int32(level);         // Resolution level (basis; fit --method=bspline).
+
+#include <string>
+#include <vector>
+
+#include "kinematics/model.h"
+
+namespace wavefit::tools {
+
+/// The model the shared flags describe: --model (URDF), then --scale and --link_scales, then
+/// --markerset (required when `require_markerset`, else optional). Ignored URDF content is
+/// printed as "wavefit COMMAND: warning: ..." lines. @returns false with a one-line error
+/// naming the file or flag.
+bool LoadModelFromFlags(const std::string& command,
+                        bool require_markerset,
+                        kinematics::Model* model,
+                        std::string* error);
+
+}  // namespace wavefit::tools

@@ -340,5 +340,16 @@ TEST(MultiresolutionBasis, EvaluateNonzeroCostDoesNotGrowWithTheActiveSet) {
   EXPECT_LE(max_returned, 4u + 9u * (12 - 3));
 }
 
+TEST(MultiresolutionBasis, FinestLevelFollowsTheFinestActiveWavelet) {
+  MultiresolutionBasis basis(3, 3, 8);
+  EXPECT_EQ(basis.finest_level(), 3);
+  ASSERT_TRUE(basis.AddWavelet(5, 7));
+  EXPECT_EQ(basis.finest_level(), 6);
+  ASSERT_TRUE(basis.AddWavelet(3, 0));
+  EXPECT_EQ(basis.finest_level(), 6);
+  ASSERT_TRUE(basis.RemoveWavelet(5, 7));
+  EXPECT_EQ(basis.finest_level(), 4);
+}
+
 }  // namespace
 }  // namespace wavefit::basis

@@ -169,8 +169,6 @@ int RunFit(const std::vector<std::string>& args) {
   const std::string kName = "fit";
   if (!args.empty()) return Fail(kName, "unexpected argument '" + args[0] + "'");
   if (FLAGS_markers.empty()) return Fail(kName, "--markers=FILE.c3d|FILE.trc is required");
-  if (FLAGS_model.empty()) return Fail(kName, "--model=FILE.urdf is required");
-  if (FLAGS_markerset.empty()) return Fail(kName, "--markerset=FILE.csv is required");
   if (FLAGS_out.empty()) return Fail(kName, "--out=DIR is required");
   std::string error;
   core::FitOptions options;
@@ -186,9 +184,7 @@ int RunFit(const std::vector<std::string>& args) {
   }
 
   kinematics::Model model;
-  if (!kinematics::LoadUrdf(FLAGS_model, &model, &error)) return Fail(kName, error);
-  if (!kinematics::LoadMarkerSet(FLAGS_markerset, &model, &error)) return Fail(kName, error);
-  if (!kinematics::ApplyScales(FLAGS_scale, FLAGS_link_scales, &model, &error)) return Fail(kName, error);
+  if (!LoadModelFromFlags(kName, /*require_markerset=*/true, &model, &error)) return Fail(kName, error);
 
   io::MarkerData data;
   if (!io::ReadMarkers(FLAGS_markers, &data, &error)) return Fail(kName, error);
@@ -234,14 +230,14 @@ int RunFit(const std::vector<std::string>& args) {
   output.markerset_path = FLAGS_markerset;
   output.limit_mapping = limit_mapping;
   output.export_unitree_csv = export_unitree_csv;
-  if (!core::WriteFitOutputs(model, observations, data, options, result, output, &error)) {
+  core::FitErrors errors;
+  if (!core::WriteFitOutputs(model, observations, options, result, output, &errors, &error)) {
     return Fail(kName, error);
   }
   if (!FLAGS_dump_jacobian.empty() && !result.jacobian.empty() &&
       !io::WriteFileAtomically(FLAGS_dump_jacobian, result.jacobian, &error)) {
     return Fail(kName, error);
   }
-  const core::FitErrors errors = core::ComputeFitErrors(model, observations, result.trajectory);
   std::printf("%s: %d frames, %d observations, marker RMS %.2f mm, max %.1f mm, %d Ceres iterations, %.2f s -> %s/\n",
               core::MethodName(options.method).c_str(), observations.num_frames(), errors.observations,
               errors.marker_rms_m * 1e3, errors.max_error_m * 1e3, result.iterations, result.total_seconds,

@@ -172,22 +172,9 @@ int PrintMarkerPositions(const kinematics::Model& model, const std::string& path
 
 int RunModel(const std::vector<std::string>& args) {
   if (!args.empty()) return Fail(kName, "unexpected argument '" + args[0] + "'");
-  if (FLAGS_model.empty()) return Fail(kName, "--model=FILE.urdf is required");
   kinematics::Model model;
   std::string error;
-  std::vector<std::string> warnings;
-  if (!kinematics::LoadUrdf(FLAGS_model, kinematics::UrdfOptions(), &model, &error, &warnings)) {
-    return Fail(kName, error);
-  }
-  for (const std::string& warning : warnings) {
-    std::fprintf(stderr, "wavefit model: warning: %s\n", warning.c_str());
-  }
-  if (!kinematics::ApplyScales(FLAGS_scale, FLAGS_link_scales, &model, &error)) {
-    return Fail(kName, FLAGS_link_scales.empty() ? "--scale: " + error : error);
-  }
-  if (!FLAGS_markerset.empty() && !kinematics::LoadMarkerSet(FLAGS_markerset, &model, &error)) {
-    return Fail(kName, error);
-  }
+  if (!LoadModelFromFlags(kName, /*require_markerset=*/false, &model, &error)) return Fail(kName, error);
   if (!FLAGS_q.empty()) return PrintMarkerPositions(model, FLAGS_q);
   PrintSummary(model);
   return 0;

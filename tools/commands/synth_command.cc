@@ -67,8 +67,6 @@ std::string FlagError(const std::string& error) {
 int RunSynth(const std::vector<std::string>& args) {
   const std::string kName = "synth";
   if (!args.empty()) return Fail(kName, "unexpected argument '" + args[0] + "'");
-  if (FLAGS_model.empty()) return Fail(kName, "--model=FILE.urdf is required");
-  if (FLAGS_markerset.empty()) return Fail(kName, "--markerset=FILE.csv is required");
   if (FLAGS_out.empty()) return Fail(kName, "--out=DIR is required");
   if (FLAGS_seed < 0) return Fail(kName, "--seed must be >= 0, got " + std::to_string(FLAGS_seed));
 
@@ -93,10 +91,7 @@ int RunSynth(const std::vector<std::string>& args) {
   if (!options.IsValid(&error)) return Fail(kName, FlagError(error));
 
   kinematics::Model model;
-  if (!kinematics::LoadUrdf(FLAGS_model, &model, &error)) return Fail(kName, error);
-  if (!kinematics::LoadMarkerSet(FLAGS_markerset, &model, &error)) return Fail(kName, error);
-  if (!kinematics::ApplyScales(FLAGS_scale, FLAGS_link_scales, &model, &error))
-    return Fail(kName, error);
+  if (!LoadModelFromFlags(kName, /*require_markerset=*/true, &model, &error)) return Fail(kName, error);
 
   core::SynthCapture capture;
   if (FLAGS_truth.empty()) {
