@@ -12,6 +12,7 @@
 #include <random>
 #include <tuple>
 
+#include "basis/lifting.h"
 #include "core/initial_guess.h"
 #include "kinematics/forward_kinematics.h"
 #include "residuals/coefficient_layout.h"
@@ -63,12 +64,39 @@ std::string JacobianText(const ceres::CRSMatrix& jacobian) {
 
 // One Ceres solve of eq. (5) over the coefficients of a fixed basis, warm-started from
 // `coefficients` (active functions x DOFs), which receives the solution.
+SolveOutput SolveInBasis(const kinematics::Model& model,
+                         const Observations& observations,
+                         const std::vector<double>& frame_s,
+                         const basis::MultiresolutionBasis& basis,
+                         const FitOptions& options,
+                         Eigen::MatrixXd* coefficients);
+
+// SolveInBasis, in the equivalent lifted basis (basis/lifting.h) when
+// FitOptions::lift_complete_levels is set and some wavelet level is complete.
 SolveOutput SolveFixedBasis(const kinematics::Model& model,
                             const Observations& observations,
                             const std::vector<double>& frame_s,
                             const basis::MultiresolutionBasis& basis,
                             const FitOptions& options,
                             Eigen::MatrixXd* coefficients) {
+  if (!options.lift_complete_levels || !options.dump_jacobian.empty()) {
+    return SolveInBasis(model, observations, frame_s, basis, options, coefficients);
+  }
+  const basis::LiftedBasis lifted(basis);
+  if (!lifted.lifts()) return SolveInBasis(model, observations, frame_s, basis, options, coefficients);
+  Eigen::MatrixXd lifted_coefficients = lifted.ToLifted(*coefficients);
+  const SolveOutput output =
+      SolveInBasis(model, observations, frame_s, lifted.basis(), options, &lifted_coefficients);
+  *coefficients = lifted.FromLifted(lifted_coefficients);
+  return output;
+}
+
+SolveOutput SolveInBasis(const kinematics::Model& model,
+                         const Observations& observations,
+                         const std::vector<double>& frame_s,
+                         const basis::MultiresolutionBasis& basis,
+                         const FitOptions& options,
+                         Eigen::MatrixXd* coefficients) {
   residuals::CoefficientLayout layout(basis.num_active(), LayoutChains(model, options.block_layout));
   layout.FromMatrix(*coefficients);
   std::vector<residuals::FrameBasis> frames(observations.num_frames());
@@ -152,6 +180,7 @@ SolveOutput SolveFixedBasis(const kinematics::Model& model,
   solver_options.num_threads = options.num_threads;
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
+  VLOG(1) << summary.FullReport();
   *coefficients = layout.ToMatrix();
   SolveOutput output;
   if (!options.dump_jacobian.empty()) {

@@ -55,6 +55,13 @@ struct FitOptions {
   /// same cost, gradient and Gauss-Newton matrix, fewer rows) instead of one per observation.
   /// Needs the chain layout and no robust loss; otherwise MarkerResidual is used.
   bool compress_frames = true;
+  /// Solve each round in an equivalent basis: when every wavelet of levels L..J-1 is active,
+  /// the coarse B-splines and those wavelets span V^J exactly, so they are replaced by the
+  /// 2^J + m B-splines of V^J (local support: a frame touches m + 1 of them instead of the
+  /// m + 1 + (all overlapping wavelets)), and converted back after the solve. Same subspace,
+  /// same minimum; far fewer nonzeros in J^T J. Off with dump_jacobian (which shows the
+  /// paper's wavelet structure).
+  bool lift_complete_levels = true;
 
   Method method = Method::kWavelet;
   int degree = 3;            ///< B-spline degree m of the basis (1..5).

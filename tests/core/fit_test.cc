@@ -92,6 +92,39 @@ TEST(FitTrajectory, BatchBeatsSequentialUnderNoiseAndOcclusion) {
   EXPECT_LT(wavelet_rms, sequential_rms);
 }
 
+TEST(FitTrajectory, LiftedBasisReachesTheSameMinimum) {
+  // Solving complete wavelet levels as the B-splines of V^J changes the coordinates, not the
+  // problem: with the same active set, converged solves give the same trajectory.
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = 2;
+  synth.rate_hz = 60;
+  synth.noise_mm = 1;
+  synth.seed = 12;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  FitOptions options;
+  options.max_rounds = 2;  // round 1 adds every level-3 wavelet (the error is large everywhere)
+  options.solver.max_num_iterations = 200;
+  options.solver.function_tolerance = 1e-12;
+  options.solver.gradient_tolerance = 1e-14;
+  options.solver.parameter_tolerance = 1e-12;
+  FitOptions plain = options;
+  plain.lift_complete_levels = false;
+  const FitResult lifted_result = Fit(model, observations, options);
+  const FitResult plain_result = Fit(model, observations, plain);
+  ASSERT_EQ(lifted_result.rounds.size(), 2u);
+  ASSERT_EQ(lifted_result.rounds[1].functions_per_level, plain_result.rounds[1].functions_per_level);
+  ASSERT_GE(lifted_result.rounds[1].functions_per_level.size(), 2u);
+  EXPECT_EQ(lifted_result.rounds[1].functions_per_level[1], 8) << "level 3 not complete: nothing lifted";
+  EXPECT_NEAR(lifted_result.final_cost, plain_result.final_cost, 1e-6 * plain_result.final_cost);
+  const Eigen::MatrixXd a = lifted_result.trajectory.Evaluate(capture.times, 0);
+  const Eigen::MatrixXd b = plain_result.trajectory.Evaluate(capture.times, 0);
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-4);
+}
+
 TEST(FitTrajectory, AddedWaveletsConcentrateOnTheFastMovement) {
   const kinematics::Model model = Performer();
   SynthOptions synth;

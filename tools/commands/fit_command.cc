@@ -45,6 +45,7 @@ DEFINE_double(robust_scale_mm, 20, "Scale of the robust loss, mm.");
 DEFINE_string(initial_guess, "sequential", "Start of the batch solve: sequential (per-frame IK with limb restarts, projected) | rigid (the paper's: rigid-fit base, joints at zero).");
 DEFINE_int32(restarts, 8, "Random restarts of each limb chain in per-frame IK (first frame and frames whose error jumps); 0: none.");
 DEFINE_bool(compress_frames, true, "Compress each frame's marker residuals to one per chain (same cost, gradient and Gauss-Newton matrix; faster); off with a robust loss or a non-chain layout.");
+DEFINE_bool(lift_levels, true, "Solve complete wavelet levels as the equivalent finer B-splines (same subspace and minimum, sparser J^T J; off with --dump_jacobian).");
 DEFINE_string(block_layout, "chain", "Ceres parameter blocks: chain (per basis function and kinematic chain) | function (all DOFs of a function) | dof.");
 DEFINE_string(dump_jacobian, "", "Write Ceres' Jacobian at the batch solution to FILE as 'row col value' lines (paper Fig. 3-4).");
 DEFINE_string(limit_mapping, "none", "none | scale: after the fit, scale and translate each joint trajectory whose range exceeds its URDF limits into them (the paper's §4), in the written trajectory files and the export.");
@@ -106,6 +107,7 @@ bool OptionsFromFlags(core::FitOptions* options, std::string* error) {
   options->smooth_order = FLAGS_smooth_order;
   options->velocity_lambda = FLAGS_velocity_lambda;
   options->compress_frames = FLAGS_compress_frames;
+  options->lift_complete_levels = FLAGS_lift_levels;
   options->dump_jacobian = FLAGS_dump_jacobian;
   options->coefficient_threshold = FLAGS_coefficient_threshold;
   options->tolerance_mm = FLAGS_tolerance_mm;
