@@ -1,0 +1,9 @@
+# Google Benchmark programs (not run by ctest; tools/bench.sh runs them and prints one table).
+find_package(benchmark REQUIRED)
+foreach(name bench_basis bench_kinematics bench_fit)
+  add_executable(${name} ${name}.cc)
+  target_compile_options(${name} PRIVATE ${WAVEFIT_WARNINGS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE wavefit::core benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE WAVEFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
