@@ -248,6 +248,61 @@ Eigen::MatrixXd FilledSequentialPoses(const kinematics::Model& model,
                                       std::set<int>* underdetermined,
                                       FitResult* result);
 
+// Refinement step of the adaptive loop (§3.3): for every maximal run of frames whose marker RMS
+// exceeds `tolerance` (and that is not stalled), activates the wavelets of the coarsest level
+// that has inactive, never-removed ones centred in (or next to) the run. `refined` receives the
+// frames of the runs refined. @returns the number of wavelets added.
+int AddWaveletsWherePoor(const std::vector<double>& per_frame_rms,
+                         double tolerance,
+                         const std::vector<bool>& stalled,
+                         const std::set<FunctionKey>& banned,
+                         const std::vector<double>& frame_s,
+                         basis::MultiresolutionBasis* basis,
+                         std::vector<bool>* refined) {
+  const int frames = static_cast<int>(per_frame_rms.size());
+  refined->assign(frames, false);
+  int added = 0;
+  for (int k = 0; k < frames;) {
+    if (!(per_frame_rms[k] > tolerance) || stalled[k]) {
+      ++k;
+      continue;
+    }
+    int end = k;
+    while (end + 1 < frames && per_frame_rms[end + 1] > tolerance && !stalled[end + 1]) ++end;
+    for (int level = basis->coarse_level(); level < basis->max_level(); ++level) {
+      // Centres of level-j wavelets are about 2^-j apart: a window one spacing wider on each
+      // side always holds one, however short the bad interval.
+      const double half_spacing = 1.0 / (1 << level);
+      int added_here = 0;
+      for (int index : basis->WaveletsCenteredIn(level, frame_s[k] - half_spacing, frame_s[end] + half_spacing)) {
+        if (basis->ActiveIndex(level, index) >= 0 || banned.count({true, level, index})) continue;
+        if (basis->AddWavelet(level, index)) ++added_here;
+      }
+      if (added_here > 0) {
+        added += added_here;
+        for (int i = k; i <= end; ++i) (*refined)[i] = true;
+        break;
+      }
+    }
+    k = end + 1;
+  }
+  return added;
+}
+
+// Intervals refined last time whose error fell by less than `min_improvement` stay at their
+// resolution: the remaining error is model error, not missing resolution (paper §4).
+void MarkStalled(const std::vector<double>& per_frame_rms,
+                 const std::vector<double>& previous_rms,
+                 const std::vector<bool>& refined,
+                 double min_improvement,
+                 std::vector<bool>* stalled) {
+  if (previous_rms.empty()) return;
+  for (size_t k = 0; k < per_frame_rms.size(); ++k) {
+    if (refined[k] && per_frame_rms[k] > (1 - min_improvement) * previous_rms[k]) (*stalled)[k] = true;
+  }
+}
+
+
 bool FitBatch(const kinematics::Model& model,
               const Observations& observations,
               const FitOptions& options,
@@ -280,6 +335,24 @@ bool FitBatch(const kinematics::Model& model,
   std::vector<bool> refined(observations.num_frames(), false);
   std::vector<double> previous_rms;
   int added = 0, removed = 0;
+  if (adaptive && options.refine_initial_guess) {
+    // The first refinements, on the projected initial guess instead of solutions: the same
+    // rule, without a Ceres solve per level (the coarse rounds cannot fit real motion anyway).
+    std::vector<bool> guess_stalled(observations.num_frames(), false), guess_refined;
+    std::vector<double> guess_previous;
+    for (;;) {
+      const FitErrors guess = ComputeFitErrors(model, observations, to_trajectory(coefficients));
+      if (!guess_refined.empty()) {
+        MarkStalled(guess.per_frame_rms_m, guess_previous, guess_refined, options.min_improvement, &guess_stalled);
+      }
+      guess_previous = guess.per_frame_rms_m;
+      const int guess_added = AddWaveletsWherePoor(guess.per_frame_rms_m, result->tolerance_m, guess_stalled,
+                                                   banned, frame_s, &basis, &guess_refined);
+      if (guess_added == 0) break;
+      added += guess_added;
+      coefficients = InitialCoefficients(model, basis, frame_s, poses);
+    }
+  }
   ceres::CRSMatrix last_jacobian;
   for (int round = 0;; ++round) {
     const auto round_start = Clock::now();
@@ -297,18 +370,13 @@ bool FitBatch(const kinematics::Model& model,
     Record(options, std::move(summary), result);
     if (!adaptive || round + 1 >= options.max_rounds) break;
     // Stable: the last change of the active set bought less than 1 % of marker RMS.
-    if (round >= 2 && result->rounds[round - 1].marker_rms_m - errors.marker_rms_m <
+    if (round >= 1 && result->rounds[round - 1].marker_rms_m - errors.marker_rms_m <
                           0.01 * result->rounds[round - 1].marker_rms_m) {
       break;
     }
 
     // Intervals refined last round that did not improve enough stay at their resolution.
-    for (int k = 0; k < observations.num_frames(); ++k) {
-      if (refined[k] && !previous_rms.empty() &&
-          errors.per_frame_rms_m[k] > (1 - options.min_improvement) * previous_rms[k]) {
-        stalled[k] = true;
-      }
-    }
+    MarkStalled(errors.per_frame_rms_m, previous_rms, refined, options.min_improvement, &stalled);
     previous_rms = errors.per_frame_rms_m;
 
     // Remove wavelets whose coefficients are all small (§3.3).
@@ -324,33 +392,8 @@ bool FitBatch(const kinematics::Model& model,
       }
     }
     // Add the next finer wavelets centred where the fit is poor.
-    added = 0;
-    std::fill(refined.begin(), refined.end(), false);
-    const int frames = observations.num_frames();
-    for (int k = 0; k < frames;) {
-      if (!(errors.per_frame_rms_m[k] > result->tolerance_m) || stalled[k]) {
-        ++k;
-        continue;
-      }
-      int end = k;
-      while (end + 1 < frames && errors.per_frame_rms_m[end + 1] > result->tolerance_m && !stalled[end + 1]) ++end;
-      for (int level = basis.coarse_level(); level < basis.max_level(); ++level) {
-        // Centres of level-j wavelets are about 2^-j apart: a window one spacing wider on each
-        // side always holds one, however short the bad interval.
-        const double half_spacing = 1.0 / (1 << level);
-        int added_here = 0;
-        for (int index : basis.WaveletsCenteredIn(level, frame_s[k] - half_spacing, frame_s[end] + half_spacing)) {
-          if (basis.ActiveIndex(level, index) >= 0 || banned.count({true, level, index})) continue;
-          if (basis.AddWavelet(level, index)) ++added_here;
-        }
-        if (added_here > 0) {
-          added += added_here;
-          for (int i = k; i <= end; ++i) refined[i] = true;
-          break;
-        }
-      }
-      k = end + 1;
-    }
+    added = AddWaveletsWherePoor(errors.per_frame_rms_m, result->tolerance_m, stalled, banned, frame_s,
+                                 &basis, &refined);
     if (added == 0 && removed == 0) break;
     coefficients = Remap(old_active, coefficients, basis);
   }

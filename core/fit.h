@@ -62,6 +62,10 @@ struct FitOptions {
   /// same minimum; far fewer nonzeros in J^T J. Off with dump_jacobian (which shows the
   /// paper's wavelet structure).
   bool lift_complete_levels = true;
+  /// Method::kWavelet: before the first solve, refine the basis on the projected initial guess
+  /// (the loop's own add rule, re-projecting instead of solving) so that round 0 starts near the
+  /// resolution the motion needs.
+  bool refine_initial_guess = true;
 
   Method method = Method::kWavelet;
   int degree = 3;            ///< B-spline degree m of the basis (1..5).

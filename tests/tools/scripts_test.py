@@ -6,6 +6,7 @@ program; the source tree is found from this file's path. About 30 s on one core.
 """
 
 import csv
+import json
 import os
 import subprocess
 import sys
@@ -142,6 +143,41 @@ class ScriptsTest(unittest.TestCase):
         background = rgb[0, 0]
         differing = np.mean(np.any(np.abs(rgb - background) > 0.1, axis=-1))
         self.assertGreater(differing, 0.01, path)
+
+
+class BenchTableTest(unittest.TestCase):
+    """tools/bench_table.py on Google Benchmark JSON written here (the benchmarks themselves are
+    not built by the test build)."""
+
+    def write(self, directory, name, benchmarks):
+        with open(os.path.join(directory, name), "w") as f:
+            json.dump({"context": {"num_cpus": 2, "mhz_per_cpu": 1000, "library_build_type": "release"},
+                       "benchmarks": benchmarks}, f)
+
+    def fit(self, name, cpu, frames, joint, jerk):
+        return {"name": name + "/iterations:1/real_time", "run_type": "iteration", "time_unit": "s",
+                "real_time": cpu * 1.5, "cpu_time": cpu, "frames": frames, "peak_rss_mb": 100.0,
+                "joint_rms_deg": joint, "marker_rms_mm": 1.5, "rms_jerk": jerk, "rounds": 2}
+
+    def test_rows_ratios_and_cost_per_frame(self):
+        with tempfile.TemporaryDirectory() as directory:
+            self.write(directory, "micro_basis.json", [
+                {"name": "BM_BasisLifted/8", "run_type": "iteration", "time_unit": "ns",
+                 "real_time": 90.0, "cpu_time": 60.0, "nonzero": 4}])
+            self.write(directory, "fit_01.json", [self.fit("fit/wavelet/5s/60Hz", 2.0, 301, 0.5, 100)])
+            self.write(directory, "fit_02.json", [self.fit("fit/sequential/5s/60Hz", 0.1, 301, 1.0, 8000)])
+            self.write(directory, "fit_03.json", [self.fit("fit/wavelet/20s/60Hz", 12.0, 1201, 0.6, 90)])
+            self.write(directory, "fit_04.json", [{"name": "fit/bspline/5s/60Hz/iterations:1/real_time",
+                                                   "run_type": "iteration", "error_occurred": True,
+                                                   "error_message": "no frame"}])
+            table = run([PYTHON, os.path.join(SOURCE_DIR, "tools", "bench_table.py"), directory])
+        self.assertIn("| BM_BasisLifted/8 | 60 ns | 4 |", table)
+        self.assertIn("| fit/wavelet/5s/60Hz | 301 | 3.00 | 2.00 | 150 |", table)
+        self.assertIn("| fit/bspline/5s/60Hz | failed: no frame", table)
+        # 2.0 / 0.1 s, 0.5 / 1.0 deg, 100 / 8000.
+        self.assertIn("| wavelet vs sequential, 5s 60Hz | 20.0× | 0.50× | 0.013× |", table)
+        # 12 s / 1201 frames against 2 s / 301 frames.
+        self.assertIn("| fit/wavelet/20s/60Hz | 9.99 ms | 6.64 ms | 1.50× |", table)
 
 
 if __name__ == "__main__":
