@@ -17,8 +17,12 @@ import sys
 def load(pattern):
     rows, context = [], {}
     for path in sorted(glob.glob(pattern)):
-        with open(path) as f:
-            data = json.load(f)
+        try:
+            with open(path) as f:
+                data = json.load(f)
+        except (OSError, ValueError) as e:
+            print("bench_table.py: %s: skipped, not readable JSON (%s)" % (path, e), file=sys.stderr)
+            continue
         context = data.get("context", context)
         rows.extend(b for b in data.get("benchmarks", []) if b.get("run_type", "iteration") == "iteration")
     return rows, context
