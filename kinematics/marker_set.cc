@@ -1,6 +1,7 @@
 #include "kinematics/marker_set.h"
 
 #include "core/io/csv.h"
+#include "kinematics/internal/model_access.h"
 
 namespace wavefit::kinematics {
 
@@ -18,6 +19,7 @@ bool LoadMarkerSet(const std::string& path, Model* model, std::string* error) {
     }
   }
   const int weight_column = table.Column("weight");
+  const int stiffness_column = table.Column("stiffness");
   Model result = *model;
   for (int row = 0; row < static_cast<int>(table.rows.size()); ++row) {
     const std::vector<std::string>& fields = table.rows[row];
@@ -50,6 +52,18 @@ bool LoadMarkerSet(const std::string& path, Model* model, std::string* error) {
         return false;
       }
     }
+    double stiffness = -1.0;
+    if (stiffness_column >= 0 && !fields[stiffness_column].empty()) {
+      if (!io::ParseDouble(fields[stiffness_column], &stiffness)) {
+        *error = table.ErrorAt(
+            row, "bad number '" + fields[stiffness_column] + "' in column 'stiffness'");
+        return false;
+      }
+      if (stiffness < 0) {
+        *error = table.ErrorAt(row, "negative stiffness " + fields[stiffness_column]);
+        return false;
+      }
+    }
     if (result.FindLink(link) == nullptr) {
       *error = table.ErrorAt(row, "unknown link '" + link + "' for marker '" + name + "'");
       return false;
@@ -63,6 +77,7 @@ bool LoadMarkerSet(const std::string& path, Model* model, std::string* error) {
       *error = table.ErrorAt(row, add_error);
       return false;
     }
+    internal::ModelAccess::markers(&result).back().stiffness = stiffness;
   }
   *model = std::move(result);
   return true;

@@ -14,7 +14,7 @@ namespace wavefit::kinematics {
 /// Adds the markers of `path` to `*model` (after any already there). All or nothing: on error
 /// `*model` is unchanged.
 /// @returns false with a one-line `error`: "PATH: ..." (unreadable, missing header column) or
-/// "PATH:LINE: ..." (unknown link, duplicate marker, bad number, missing value, negative weight).
+/// "PATH:LINE: ..." (unknown link, duplicate marker, bad number, missing value, negative weight or stiffness).
 bool LoadMarkerSet(const std::string& path, Model* model, std::string* error);
 
 }  // namespace wavefit::kinematics

@@ -28,6 +28,28 @@ bool SetBodyScales(const std::vector<double>& body_scales, Model* model, std::st
   return true;
 }
 
+bool SetMarkerOffsets(const std::vector<Eigen::Vector3d>& p_BM, Model* model, std::string* error) {
+  if (static_cast<int>(p_BM.size()) != model->num_markers()) {
+    std::ostringstream message;
+    message << "expected " << model->num_markers() << " marker offsets, got " << p_BM.size();
+    *error = message.str();
+    return false;
+  }
+  for (int k = 0; k < model->num_markers(); ++k) {
+    if (!p_BM[k].allFinite()) {
+      *error = "offset of marker '" + model->markers()[k].name + "' is not finite";
+      return false;
+    }
+  }
+  std::vector<Marker>& markers = internal::ModelAccess::markers(model);
+  std::vector<Eigen::Vector3d>& p_BM_file = internal::ModelAccess::p_BM_file(model);
+  for (int k = 0; k < model->num_markers(); ++k) {
+    markers[k].p_BM = p_BM[k];
+    p_BM_file[k] = p_BM[k] / model->body_scales()[markers[k].body];
+  }
+  return true;
+}
+
 bool ApplyScales(double uniform_scale,
                  const std::string& link_scales_csv,
                  Model* model,

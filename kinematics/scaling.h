@@ -32,4 +32,9 @@ bool ApplyScales(double uniform_scale,
 /// calibration. @returns false with `error` on a bad size or value.
 bool SetBodyScales(const std::vector<double>& body_scales, Model* model, std::string* error);
 
+/// Sets every marker's offset p_BM (size model->num_markers(), metres, body frame at the current
+/// scales, finite), e.g. from a calibration; later scale changes scale them from there.
+/// @returns false with `error` on a bad size or value.
+bool SetMarkerOffsets(const std::vector<Eigen::Vector3d>& p_BM, Model* model, std::string* error);
+
 }  // namespace wavefit::kinematics

@@ -20,6 +20,8 @@ struct ModelAccess {
     return m->p_BL_file_;
   }
   static double& total_mass(Model* m) { return m->total_mass_; }
+  static std::vector<Marker>& markers(Model* m) { return m->markers_; }
+  static std::vector<Eigen::Vector3d>& p_BM_file(Model* m) { return m->p_BM_file_; }
   static bool& has_mass(Model* m) { return m->has_mass_; }
 
   /// After bodies, joints (with file geometry in X_PC and p_PC_file) and links are filled in

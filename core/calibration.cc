@@ -1,0 +1,397 @@
+#include "core/calibration.h"
+
+#include <ceres/ceres.h>
+#include <ceres/normal_prior.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/io/atomic_file.h"
+#include "kinematics/forward_kinematics.h"
+#include "kinematics/model_writer.h"
+#include "kinematics/scaling.h"
+#include "residuals/calibrated_marker_residual.h"
+
+namespace wavefit::core {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The name with its side token (l, r, left, right between underscores, any case) replaced by
+// "<side>", or "" when it has none.
+std::string SideFreeKey(const std::string& name) {
+  std::vector<std::string> tokens;
+  std::string token;
+  std::istringstream in(name);
+  while (std::getline(in, token, '_')) tokens.push_back(token);
+  bool found = false;
+  for (std::string& t : tokens) {
+    std::string lower = t;
+    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (!found && (lower == "l" || lower == "r" || lower == "left" || lower == "right")) {
+      t = "<side>";
+      found = true;
+    }
+  }
+  if (!found) return "";
+  std::string key;
+  for (size_t i = 0; i < tokens.size(); ++i) key += (i ? "_" : "") + tokens[i];
+  return key;
+}
+
+// Scale groups: bodies with a child joint offset, symmetric pairs merged.
+std::vector<ScaleGroup> MakeGroups(const kinematics::Model& model, bool symmetric) {
+  std::vector<ScaleGroup> groups;
+  std::map<std::string, int> by_key;
+  for (int b = 0; b < model.num_bodies(); ++b) {
+    double length2 = 0;
+    for (int j : model.body(b).child_joints) length2 += model.joint(j).X_PC.translation().squaredNorm();
+    if (!(length2 > 1e-12)) continue;
+    const std::string key = symmetric ? SideFreeKey(model.body(b).name) : "";
+    auto it = key.empty() ? by_key.end() : by_key.find(key);
+    if (it != by_key.end()) {
+      ScaleGroup& group = groups[it->second];
+      group.name += "+" + model.body(b).name;
+      group.bodies.push_back(b);
+      group.length_before_m = std::sqrt(group.length_before_m * group.length_before_m + length2);
+      continue;
+    }
+    if (!key.empty()) by_key[key] = static_cast<int>(groups.size());
+    ScaleGroup group;
+    group.name = model.body(b).name;
+    group.bodies = {b};
+    group.length_before_m = std::sqrt(length2);
+    groups.push_back(group);
+  }
+  return groups;
+}
+
+// Per-frame RMS of the given poses and geometry over `obs` (frames without observations: 0).
+void MarkerErrors(const kinematics::Model& model,
+                  const Observations& obs,
+                  const std::vector<Eigen::VectorXd>& poses,
+                  double* rms,
+                  double* mean_frame_rms,
+                  std::vector<double>* marker_rms) {
+  std::vector<Eigen::Vector3d> p_WM;
+  double total = 0;
+  int count = 0, frames = 0;
+  double frame_sum = 0;
+  std::vector<double> sum(model.num_markers(), 0.0);
+  std::vector<int> n(model.num_markers(), 0);
+  for (int k = 0; k < obs.num_frames(); ++k) {
+    const int begin = obs.frame_begin[k], end = obs.frame_begin[k + 1];
+    if (begin == end) continue;
+    kinematics::MarkerPositions(model, poses[k], &p_WM);
+    double frame_total = 0;
+    for (int i = begin; i < end; ++i) {
+      const Observation& o = obs.list[i];
+      const double e2 = (p_WM[o.marker] - o.y_W).squaredNorm();
+      frame_total += e2;
+      sum[o.marker] += e2;
+      n[o.marker]++;
+    }
+    total += frame_total;
+    count += end - begin;
+    frame_sum += std::sqrt(frame_total / (end - begin));
+    ++frames;
+  }
+  *rms = count > 0 ? std::sqrt(total / count) : 0;
+  *mean_frame_rms = frames > 0 ? frame_sum / frames : 0;
+  marker_rms->assign(model.num_markers(), kNaN);
+  for (int j = 0; j < model.num_markers(); ++j) {
+    if (n[j] > 0) (*marker_rms)[j] = std::sqrt(sum[j] / n[j]);
+  }
+}
+
+}  // namespace
+
+bool CalibrationOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& message) {
+    *error = message;
+    return false;
+  };
+  if (max_frames < 1) return fail("--calibration_frames must be >= 1, got " + std::to_string(max_frames));
+  if (!(offset_stiffness >= 0) || !std::isfinite(offset_stiffness)) return fail("--offset_stiffness must be >= 0");
+  if (!(scale_stiffness >= 0) || !std::isfinite(scale_stiffness)) return fail("--scale_stiffness must be >= 0");
+  if (!(min_scale > 0 && min_scale <= 1 && max_scale >= 1 && std::isfinite(max_scale))) {
+    return fail("scale bounds must satisfy 0 < min_scale <= 1 <= max_scale");
+  }
+  if (max_iterations < 1) return fail("--calibration_iterations must be >= 1");
+  if (num_threads < 1) return fail("--num_threads must be >= 1");
+  return ik.IsValid(error);
+}
+
+bool Calibrate(const kinematics::Model& model,
+               const Observations& observations,
+               const CalibrationOptions& options,
+               CalibrationResult* result,
+               std::string* error) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!options.IsValid(error)) return false;
+  if (observations.num_model_markers != model.num_markers() ||
+      static_cast<int>(observations.frame_begin.size()) != observations.num_frames() + 1) {
+    *error = "calibration observations do not belong to this model's marker set";
+    return false;
+  }
+  for (const Observation& o : observations.list) {
+    if (o.marker < 0 || o.marker >= model.num_markers() || !o.y_W.allFinite()) {
+      *error = "calibration observations hold a bad marker index or a non-finite position";
+      return false;
+    }
+  }
+  *result = CalibrationResult();
+
+  // Calibration frames: those with at least 3 markers, evenly thinned to max_frames.
+  std::vector<int> candidates;
+  for (int k = 0; k < observations.num_frames(); ++k) {
+    if (observations.frame_begin[k + 1] - observations.frame_begin[k] >= 3) candidates.push_back(k);
+  }
+  if (candidates.empty()) {
+    *error = "no calibration frame has 3 visible markers";
+    return false;
+  }
+  const int num_frames = std::min<int>(options.max_frames, static_cast<int>(candidates.size()));
+  for (int i = 0; i < num_frames; ++i) {
+    const size_t index = num_frames == 1 ? 0 : static_cast<size_t>(
+        std::llround(static_cast<double>(i) * (candidates.size() - 1) / (num_frames - 1)));
+    result->frames.push_back(candidates[index]);
+  }
+  Observations sub;
+  sub.rate = observations.rate;
+  sub.num_model_markers = observations.num_model_markers;
+  sub.frame_begin.push_back(0);
+  for (int k : result->frames) {
+    sub.times.push_back(observations.times[k]);
+    for (int i = observations.frame_begin[k]; i < observations.frame_begin[k + 1]; ++i) {
+      Observation o = observations.list[i];
+      o.frame = static_cast<int>(sub.times.size()) - 1;
+      sub.list.push_back(o);
+    }
+    sub.frame_begin.push_back(static_cast<int>(sub.list.size()));
+  }
+  result->observations = static_cast<int>(sub.list.size());
+
+  // Start: sequential IK with the model as given. A single frame is duplicated (the sequential
+  // method interpolates, so it needs two times).
+  std::vector<Eigen::VectorXd> poses(num_frames);
+  {
+    FitOptions ik = options.ik;
+    ik.method = Method::kSequential;
+    Observations start = sub;
+    if (num_frames == 1) {
+      start.times.push_back(start.times[0] + 1.0);
+      const int n = static_cast<int>(start.list.size());
+      for (int i = 0; i < n; ++i) {
+        Observation o = start.list[i];
+        o.frame = 1;
+        start.list.push_back(o);
+      }
+      start.frame_begin.push_back(static_cast<int>(start.list.size()));
+    }
+    FitResult fit;
+    if (!FitTrajectory(model, start, ik, &fit, error)) return false;
+    const Eigen::MatrixXd q = fit.trajectory.Evaluate(sub.times, 0);
+    for (int k = 0; k < num_frames; ++k) poses[k] = q.row(k).transpose();
+  }
+  std::vector<double> marker_rms_before;
+  MarkerErrors(model, sub, poses, &result->rms_before_m, &result->mean_frame_rms_before_m, &marker_rms_before);
+
+  // The joint problem.
+  result->groups = options.estimate_scales ? MakeGroups(model, options.symmetric_scales)
+                                           : std::vector<ScaleGroup>();
+  const int num_groups = static_cast<int>(result->groups.size());
+  std::vector<int> group_of_body(model.num_bodies(), -1);
+  for (int g = 0; g < num_groups; ++g) {
+    for (int b : result->groups[g].bodies) group_of_body[b] = g;
+  }
+  std::vector<double> scales(std::max(num_groups, 1), 1.0);
+  std::vector<Eigen::Vector3d> offsets(model.num_markers());
+  for (int j = 0; j < model.num_markers(); ++j) offsets[j] = model.markers()[j].p_BM;
+  std::vector<int> seen(model.num_markers(), 0);
+  for (const Observation& o : sub.list) seen[o.marker]++;
+
+  ceres::Problem problem;
+  ceres::LossFunction* loss = nullptr;
+  if (options.ik.robust_loss == "huber") loss = new ceres::HuberLoss(options.ik.robust_scale_mm * 1e-3);
+  if (options.ik.robust_loss == "cauchy") loss = new ceres::CauchyLoss(options.ik.robust_scale_mm * 1e-3);
+  std::unique_ptr<ceres::LossFunction> unused_loss(loss);  // owned by the problem once used
+  bool loss_used = false;
+  for (const Observation& o : sub.list) {
+    std::vector<double*> blocks = {poses[o.frame].data()};
+    if (num_groups > 0) blocks.push_back(scales.data());
+    blocks.push_back(offsets[o.marker].data());
+    problem.AddResidualBlock(
+        residuals::CalibratedMarkerResidual::Create(&model, group_of_body, num_groups, o.marker, o.y_W)
+            .release(),
+        loss, blocks);
+    loss_used = loss != nullptr;
+  }
+  if (loss_used) unused_loss.release();
+  ceres::Problem::Options unused;
+  (void)unused;
+  for (int k = 0; k < num_frames; ++k) {
+    double* q = poses[k].data();
+    if (!problem.HasParameterBlock(q)) continue;
+    for (int dof = 6; dof < model.num_dofs(); ++dof) {
+      const auto& limits = model.dof_limits(dof);
+      if (!limits.has_position) continue;
+      q[dof] = std::clamp(q[dof], limits.lower, limits.upper);
+      problem.SetParameterLowerBound(q, dof, limits.lower);
+      problem.SetParameterUpperBound(q, dof, limits.upper);
+    }
+  }
+  for (int j = 0; j < model.num_markers(); ++j) {
+    if (seen[j] == 0) continue;
+    if (!options.estimate_offsets) {
+      problem.SetParameterBlockConstant(offsets[j].data());
+      continue;
+    }
+    const double stiffness = model.markers()[j].stiffness >= 0 ? model.markers()[j].stiffness
+                                                               : options.offset_stiffness;
+    const double a = stiffness * model.markers()[j].weight * std::sqrt(static_cast<double>(seen[j]));
+    if (a > 0) {
+      problem.AddResidualBlock(
+          new ceres::NormalPrior(a * Eigen::Matrix3d::Identity(), model.markers()[j].p_BM), nullptr,
+          offsets[j].data());
+    }
+  }
+  if (num_groups > 0) {
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(num_groups, num_groups);
+    for (int g = 0; g < num_groups; ++g) {
+      A(g, g) = options.scale_stiffness * std::sqrt(static_cast<double>(num_frames)) *
+                result->groups[g].length_before_m;
+    }
+    if (options.scale_stiffness > 0) {
+      problem.AddResidualBlock(new ceres::NormalPrior(A, Eigen::VectorXd::Ones(num_groups)), nullptr,
+                               scales.data());
+    }
+    for (int g = 0; g < num_groups; ++g) {
+      problem.SetParameterLowerBound(scales.data(), g, options.min_scale);
+      problem.SetParameterUpperBound(scales.data(), g, options.max_scale);
+    }
+  }
+
+  // Schur complement on the poses: the geometry (3 per marker + groups) is the small reduced
+  // system, dense.
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_SCHUR;
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (int k = 0; k < num_frames; ++k) {
+    if (problem.HasParameterBlock(poses[k].data())) ordering->AddElementToGroup(poses[k].data(), 0);
+  }
+  if (num_groups > 0) ordering->AddElementToGroup(scales.data(), 1);
+  for (int j = 0; j < model.num_markers(); ++j) {
+    if (seen[j] > 0) ordering->AddElementToGroup(offsets[j].data(), 1);
+  }
+  solver.linear_solver_ordering = ordering;
+  solver.max_num_iterations = options.max_iterations;
+  solver.num_threads = options.num_threads;
+  solver.function_tolerance = 1e-9;
+  solver.gradient_tolerance = 1e-12;
+  solver.parameter_tolerance = 1e-10;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  result->iterations = static_cast<int>(summary.iterations.size()) - 1;
+  result->termination = ceres::TerminationTypeToString(summary.termination_type);
+
+  // Results.
+  result->body_scales = model.body_scales();
+  for (int g = 0; g < num_groups; ++g) {
+    ScaleGroup& group = result->groups[g];
+    group.scale = scales[g];
+    group.length_after_m = scales[g] * group.length_before_m;
+    for (int b : group.bodies) result->body_scales[b] *= scales[g];
+  }
+  result->p_BM = offsets;
+  kinematics::Model calibrated = model;
+  if (!ApplyCalibration(*result, &calibrated, error)) return false;
+  std::vector<double> marker_rms_after;
+  MarkerErrors(calibrated, sub, poses, &result->rms_after_m, &result->mean_frame_rms_after_m, &marker_rms_after);
+  for (int j = 0; j < model.num_markers(); ++j) {
+    MarkerCalibration m;
+    m.name = model.markers()[j].name;
+    m.observations = seen[j];
+    m.p_BM_before = model.markers()[j].p_BM;
+    m.p_BM_after = offsets[j];
+    m.change_m = (m.p_BM_after - m.p_BM_before).norm();
+    m.rms_before_m = marker_rms_before[j];
+    m.rms_after_m = marker_rms_after[j];
+    result->markers.push_back(m);
+  }
+  result->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return true;
+}
+
+bool ApplyCalibration(const CalibrationResult& result, kinematics::Model* model, std::string* error) {
+  kinematics::Model updated = *model;
+  if (!kinematics::SetBodyScales(result.body_scales, &updated, error)) return false;
+  if (!kinematics::SetMarkerOffsets(result.p_BM, &updated, error)) return false;
+  *model = std::move(updated);
+  return true;
+}
+
+bool WriteCalibrationReport(const std::string& path,
+                            const kinematics::Model& calibrated,
+                            const CalibrationResult& result,
+                            std::string* error) {
+  auto mm = [](double m) { return std::isfinite(m) ? nlohmann::json(m * 1e3) : nlohmann::json(nullptr); };
+  nlohmann::json report;
+  report["frames"] = result.frames.size();
+  report["observations"] = result.observations;
+  report["marker_rms_before_mm"] = mm(result.rms_before_m);
+  report["marker_rms_after_mm"] = mm(result.rms_after_m);
+  report["mean_frame_rms_before_mm"] = mm(result.mean_frame_rms_before_m);
+  report["mean_frame_rms_after_mm"] = mm(result.mean_frame_rms_after_m);
+  report["iterations"] = result.iterations;
+  report["termination"] = result.termination;
+  report["seconds"] = result.seconds;
+  nlohmann::json groups = nlohmann::json::array();
+  for (const ScaleGroup& group : result.groups) {
+    nlohmann::json bodies = nlohmann::json::array();
+    for (int b : group.bodies) bodies.push_back(calibrated.body(b).name);
+    groups.push_back({{"name", group.name},
+                      {"bodies", bodies},
+                      {"scale", group.scale},
+                      {"length_before_m", group.length_before_m},
+                      {"length_after_m", group.length_after_m}});
+  }
+  report["scale_groups"] = groups;
+  nlohmann::json body_scales = nlohmann::json::object();
+  for (int b = 0; b < calibrated.num_bodies(); ++b) body_scales[calibrated.body(b).name] = result.body_scales[b];
+  report["body_scales"] = body_scales;
+  nlohmann::json markers = nlohmann::json::array();
+  for (const MarkerCalibration& m : result.markers) {
+    markers.push_back({{"name", m.name},
+                       {"observations", m.observations},
+                       {"offset_before_m", {m.p_BM_before.x(), m.p_BM_before.y(), m.p_BM_before.z()}},
+                       {"offset_after_m", {m.p_BM_after.x(), m.p_BM_after.y(), m.p_BM_after.z()}},
+                       {"change_mm", m.change_m * 1e3},
+                       {"rms_before_mm", mm(m.rms_before_m)},
+                       {"rms_after_mm", mm(m.rms_after_m)}});
+  }
+  report["markers"] = markers;
+  return io::WriteFileAtomically(path, report.dump(2) + "\n", error);
+}
+
+bool WriteCalibratedModel(const std::string& directory,
+                          const kinematics::Model& calibrated,
+                          const CalibrationResult& result,
+                          std::string* error) {
+  if (!io::MakeDirectories(directory, error)) return false;
+  if (!kinematics::WriteScaledUrdf(calibrated, directory + "/model.urdf", error)) return false;
+  std::ostringstream comment;
+  comment << "Calibrated by wavefit (issue 8) on " << result.frames.size() << " frames: marker RMS "
+          << result.rms_before_m * 1e3 << " -> " << result.rms_after_m * 1e3
+          << " mm. Offsets in the frames of the bodies of model.urdf, metres.";
+  if (!kinematics::WriteMarkerSet(calibrated, directory + "/markerset.csv", comment.str(), error)) return false;
+  return WriteCalibrationReport(directory + "/calibration.json", calibrated, result, error);
+}
+
+}  // namespace wavefit::core

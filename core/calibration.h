@@ -1,0 +1,117 @@
+#pragma once
+
+// Performer calibration (issue 8): segment scales and marker offsets estimated from a capture,
+// jointly with the poses, in one Ceres problem.
+//
+// Unknowns:
+//  - one pose q_k (model.num_dofs()) per calibration frame: up to max_frames frames with at least
+//    3 visible markers, spread evenly over the observations given (a clip, a window of it, or a
+//    separate static / range-of-motion trial); started from the sequential per-frame IK with the
+//    model as given (core/fit.h, Method::kSequential);
+//  - scale factors s_g of scale groups: each body with a child joint whose origin is not at its
+//    own origin (a bone length, a pelvis or thorax size) is a group, its child joint offsets
+//    multiplied by s_g (kinematics/scaling.h semantics, relative to the model as given); with
+//    symmetric_scales, a left and a right body whose names differ only in a side token (l, r,
+//    left, right between underscores, as core/synth.h's limbs) share one group;
+//  - every marker's offset p_BM (body frame, metres).
+// Cost (all 1/2 sum of squares, metres):
+//   sum_jk |w_j (h_j(q_k; s, p_BM_j) - y*_jk)|^2               markers (CalibratedMarkerResidual)
+// + sum_j  n_j (k_j w_j)^2 |p_BM_j - p_BM_j,0|^2                 offset priors
+// + sum_g  N (c L_g)^2 (s_g - 1)^2                              scale priors
+// with n_j the observations of marker j among the N calibration frames, k_j its stiffness
+// (marker-set `stiffness` column, else offset_stiffness) and L_g the root-sum-square length of
+// the group's joint offsets. So moving marker j by delta must lower its mean squared error by
+// more than (k_j delta)^2, and changing a bone length by Delta costs like one marker c Delta off
+// in every frame: the priors keep the physical meaning where the data cannot tell (a marker offset
+// and a segment length trade off; a leaf body's markers can turn about its last joint axis).
+// Scales are bounded to [min_scale, max_scale], poses to the joint limits.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/fit.h"
+#include "core/observations.h"
+#include "kinematics/model.h"
+
+namespace wavefit::core {
+
+struct CalibrationOptions {
+  int max_frames = 200;           ///< Calibration frames used (evenly spread), >= 1.
+  bool estimate_scales = true;
+  bool estimate_offsets = true;
+  bool symmetric_scales = true;   ///< Left/right bodies share one scale.
+  double offset_stiffness = 0.1;  ///< k_j of markers without a stiffness of their own, >= 0.
+  double scale_stiffness = 0.1;   ///< c, >= 0.
+  double min_scale = 0.5, max_scale = 2.0;
+  int max_iterations = 200;       ///< Of the joint solve.
+  int num_threads = 1;
+  /// Per-frame IK of the initial poses (method is forced to kSequential; restarts, seed, robust
+  /// loss apply; the robust loss is also put on the calibration's marker residuals).
+  FitOptions ik;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// One scale group: the bodies it scales, the factor found (relative to the model as given) and
+/// L_g before and after (metres).
+struct ScaleGroup {
+  std::string name;  ///< Body name, or "l_femur+r_femur" for a symmetric pair.
+  std::vector<int> bodies;
+  double scale = 1;
+  double length_before_m = 0, length_after_m = 0;
+};
+
+struct MarkerCalibration {
+  std::string name;
+  int observations = 0;  ///< In the calibration frames.
+  Eigen::Vector3d p_BM_before = Eigen::Vector3d::Zero(), p_BM_after = Eigen::Vector3d::Zero();
+  double change_m = 0;  ///< |p_BM_after - p_BM_before|
+  double rms_before_m = 0, rms_after_m = 0;  ///< NaN when not observed.
+};
+
+struct CalibrationResult {
+  std::vector<ScaleGroup> groups;
+  std::vector<double> body_scales;      ///< Final scales relative to the file (as model.body_scales()).
+  std::vector<Eigen::Vector3d> p_BM;    ///< Final marker offsets, model marker order.
+  std::vector<MarkerCalibration> markers;
+  std::vector<int> frames;              ///< Calibration frames (indices into the observations).
+  int observations = 0;
+  /// Marker RMS over the calibration observations with the IK poses of the model as given
+  /// (before) and with the jointly solved poses and geometry (after); per-frame RMS averaged
+  /// over the calibration frames (the metric OpenSim's IK reports).
+  double rms_before_m = 0, rms_after_m = 0;
+  double mean_frame_rms_before_m = 0, mean_frame_rms_after_m = 0;
+  int iterations = 0;
+  double seconds = 0;  ///< Whole calibration (IK start and joint solve).
+  std::string termination;
+};
+
+/// Estimates the calibration from `observations` of `model`'s markers. Never aborts on
+/// non-convergence (see result->termination). @returns false with a one-line error for invalid
+/// options, observations that do not belong to the model, or no frame with 3 visible markers.
+bool Calibrate(const kinematics::Model& model,
+               const Observations& observations,
+               const CalibrationOptions& options,
+               CalibrationResult* result,
+               std::string* error);
+
+/// Sets the result's body scales and marker offsets on `*model` (the model calibrated, or a copy
+/// of it). All or nothing. @returns false with `error` when the sizes do not fit the model.
+bool ApplyCalibration(const CalibrationResult& result, kinematics::Model* model, std::string* error);
+
+/// Writes the report as JSON (scales per group, offset changes per marker in mm, marker RMS before
+/// and after), atomically. `calibrated` is the model after ApplyCalibration.
+bool WriteCalibrationReport(const std::string& path,
+                            const kinematics::Model& calibrated,
+                            const CalibrationResult& result,
+                            std::string* error);
+
+/// The calibrated model's files in `directory` (created if needed): model.urdf (WriteScaledUrdf)
+/// and markerset.csv (WriteMarkerSet), then calibration.json. @returns false naming the file.
+bool WriteCalibratedModel(const std::string& directory,
+                          const kinematics::Model& calibrated,
+                          const CalibrationResult& result,
+                          std::string* error);
+
+}  // namespace wavefit::core
