@@ -19,6 +19,7 @@
 #include "kinematics/urdf_loader.h"
 #include "residuals/residual_term.h"
 #include "tools/command.h"
+#include "tools/commands/calibrate_command.h"
 #include "tools/flags.h"
 
 DEFINE_string(method, "wavelet", "wavelet (adaptive B-spline wavelets, the paper's method) | bspline (fixed B-splines at --level) | sequential (per-frame IK baseline).");
@@ -49,6 +50,8 @@ DEFINE_string(block_layout, "chain", "Ceres parameter blocks: chain (per basis f
 DEFINE_string(dump_jacobian, "", "Write Ceres' Jacobian at the batch solution to FILE as 'row col value' lines (paper Fig. 3-4).");
 DEFINE_string(limit_mapping, "none", "none | scale: after the fit, scale and translate each joint trajectory whose range exceeds its URDF limits into them (the paper's §4), in the written trajectory files and the export.");
 DEFINE_string(export, "", "Also write DIR/unitree.csv: unitree_csv (rows at --rate: root xyz, root quaternion xyzw, joint positions in URDF order; no header).");
+DEFINE_bool(calibrate, false, "Calibrate the performer first (as wavefit calibrate: scales and marker offsets, on --calibration_markers or else the fitted clip), write model.urdf, markerset.csv and calibration.json into --out, then fit with the calibrated model.");
+DEFINE_string(calibration_markers, "", "With --calibrate: a separate calibration trial (static or range of motion, .c3d/.trc, used whole) instead of the fitted clip.");
 DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
 
 namespace wavefit::tools {
@@ -165,6 +168,13 @@ bool OptionsFromFlags(core::FitOptions* options, std::string* error) {
   return options->IsValid(error);
 }
 
+std::vector<std::string> FitSharedFlags() {
+  std::vector<std::string> flags = {"markers", "model", "markerset", "out", "scale", "link_scales", "marker_map",
+                                    "start", "end", "seed", "degree", "level"};
+  for (const char* flag : kCalibrationFlags) flags.push_back(flag);
+  return flags;
+}
+
 int RunFit(const std::vector<std::string>& args) {
   const std::string kName = "fit";
   if (!args.empty()) return Fail(kName, "unexpected argument '" + args[0] + "'");
@@ -181,6 +191,16 @@ int RunFit(const std::vector<std::string>& args) {
   if (FLAGS_export == "unitree_csv") export_unitree_csv = true;
   else if (!FLAGS_export.empty() && FLAGS_export != "none") {
     return Fail(kName, "--export must be unitree_csv or none, got '" + FLAGS_export + "'");
+  }
+
+  if (!FLAGS_calibration_markers.empty() && !FLAGS_calibrate) {
+    return Fail(kName, "--calibration_markers needs --calibrate");
+  }
+  core::CalibrationOptions calibration;
+  if (FLAGS_calibrate) {
+    calibration.ik = options;
+    calibration.num_threads = options.num_threads;
+    if (!CalibrationOptionsFromFlags(&calibration, &error)) return Fail(kName, error);
   }
 
   kinematics::Model model;
@@ -210,6 +230,23 @@ int RunFit(const std::vector<std::string>& args) {
   core::Observations observations;
   if (!core::MakeObservations(model, data, match, &observations, &error)) return Fail(kName, error);
 
+  std::string model_path = FLAGS_model, markerset_path = FLAGS_markerset;
+  if (FLAGS_calibrate) {
+    core::Observations calibration_observations;
+    const bool separate = !FLAGS_calibration_markers.empty();
+    if (separate && !LoadObservations(kName, FLAGS_calibration_markers, 0, -1, model, &calibration_observations,
+                                      &error)) {
+      return Fail(kName, error);
+    }
+    if (!CalibrateAndWrite(kName, separate ? FLAGS_calibration_markers : FLAGS_markers,
+                           separate ? calibration_observations : observations, calibration, FLAGS_out, &model,
+                           &error)) {
+      return Fail(kName, error);
+    }
+    model_path = FLAGS_out + "/model.urdf";
+    markerset_path = FLAGS_out + "/markerset.csv";
+  }
+
   options.on_round = [](const core::RoundSummary& round) {
     std::string levels;
     for (int count : round.functions_per_level) levels += (levels.empty() ? "" : "+") + std::to_string(count);
@@ -226,8 +263,8 @@ int RunFit(const std::vector<std::string>& args) {
   output.directory = FLAGS_out;
   output.output_rate = FLAGS_rate;
   output.markers_path = FLAGS_markers;
-  output.model_path = FLAGS_model;
-  output.markerset_path = FLAGS_markerset;
+  output.model_path = model_path;
+  output.markerset_path = markerset_path;
   output.limit_mapping = limit_mapping;
   output.export_unitree_csv = export_unitree_csv;
   core::FitErrors errors;
@@ -250,7 +287,7 @@ WAVEFIT_REGISTER_COMMAND(fit, Command{
     "Fit a joint trajectory to a marker capture (batch wavelet, B-spline or sequential IK).",
     "--markers=FILE.c3d|FILE.trc --model=FILE.urdf --markerset=FILE.csv --out=DIR [flags]",
     __FILE__,
-    {"markers", "model", "markerset", "out", "scale", "link_scales", "marker_map", "start", "end", "seed", "degree", "level"},
+    FitSharedFlags(),
     &RunFit,
     &RegisterTermFlags});
 

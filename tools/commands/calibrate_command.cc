@@ -1,0 +1,166 @@
+// wavefit calibrate: performer calibration (issue 8) - segment scales and marker offsets
+// estimated from a capture jointly with the poses; writes a reusable calibrated model.
+
+#include "tools/commands/calibrate_command.h"
+
+#include <gflags/gflags.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "core/io/atomic_file.h"
+#include "core/io/marker_data.h"
+#include "core/io/marker_matching.h"
+#include "tools/command.h"
+#include "tools/flags.h"
+
+DEFINE_bool(symmetric_scales, true, "Calibration: left and right bodies (l/r/left/right name tokens) share one scale.");
+DEFINE_int32(calibration_frames, 200, "Calibration: at most this many frames, spread evenly over the calibration data.");
+DEFINE_double(offset_stiffness, 0.1, "Calibration: stiffness of the prior holding a marker offset near the marker set's (markers without a 'stiffness' column value); moving a marker by d must lower its mean squared error by (stiffness d)^2.");
+DEFINE_double(scale_stiffness, 0.1, "Calibration: stiffness of the prior holding scales near 1; a bone length change D costs like one marker stiffness*D off in every frame.");
+DEFINE_int32(calibration_iterations, 200, "Calibration: maximum Ceres iterations of the joint solve.");
+DEFINE_bool(calibrate_scales, true, "Calibration: estimate segment scales.");
+DEFINE_bool(calibrate_offsets, true, "Calibration: estimate marker offsets.");
+
+namespace wavefit::tools {
+
+bool CalibrationOptionsFromFlags(core::CalibrationOptions* options, std::string* error) {
+  if (FLAGS_calibration_frames < 1) {
+    *error = "--calibration_frames must be >= 1, got " + std::to_string(FLAGS_calibration_frames);
+    return false;
+  }
+  if (!(FLAGS_offset_stiffness >= 0) || !std::isfinite(FLAGS_offset_stiffness)) {
+    *error = "--offset_stiffness must be >= 0, got " + std::to_string(FLAGS_offset_stiffness);
+    return false;
+  }
+  if (!(FLAGS_scale_stiffness >= 0) || !std::isfinite(FLAGS_scale_stiffness)) {
+    *error = "--scale_stiffness must be >= 0, got " + std::to_string(FLAGS_scale_stiffness);
+    return false;
+  }
+  if (FLAGS_calibration_iterations < 1) {
+    *error = "--calibration_iterations must be >= 1, got " + std::to_string(FLAGS_calibration_iterations);
+    return false;
+  }
+  if (!FLAGS_calibrate_scales && !FLAGS_calibrate_offsets) {
+    *error = "--calibrate_scales and --calibrate_offsets are both false: nothing to calibrate";
+    return false;
+  }
+  options->symmetric_scales = FLAGS_symmetric_scales;
+  options->max_frames = FLAGS_calibration_frames;
+  options->offset_stiffness = FLAGS_offset_stiffness;
+  options->scale_stiffness = FLAGS_scale_stiffness;
+  options->max_iterations = FLAGS_calibration_iterations;
+  options->estimate_scales = FLAGS_calibrate_scales;
+  options->estimate_offsets = FLAGS_calibrate_offsets;
+  return options->IsValid(error);
+}
+
+bool LoadObservations(const std::string& command,
+                      const std::string& path,
+                      double start,
+                      double end,
+                      const kinematics::Model& model,
+                      core::Observations* observations,
+                      std::string* error) {
+  io::MarkerData data;
+  if (!io::ReadMarkers(path, &data, error)) return false;
+  if (!io::SelectTimeWindow(start, end, &data, error)) return false;
+  std::map<std::string, std::string> rename;
+  if (!FLAGS_marker_map.empty() && !io::ReadMarkerMap(FLAGS_marker_map, &rename, error)) return false;
+  std::vector<std::string> names;
+  for (const auto& marker : model.markers()) names.push_back(marker.name);
+  io::MarkerMatch match;
+  if (!io::MatchMarkers(data, names, rename, &match, error)) return false;
+  if (!match.unmatched_labels.empty()) {
+    std::string list;
+    for (const auto& label : match.unmatched_labels) list += (list.empty() ? "" : ", ") + label;
+    std::fprintf(stderr, "wavefit %s: %zu file markers not in the marker set (ignored): %s\n", command.c_str(),
+                 match.unmatched_labels.size(), list.c_str());
+  }
+  for (const auto& missing : match.missing_markers) {
+    std::fprintf(stderr, "wavefit %s: warning: marker set marker %s is not in %s\n", command.c_str(),
+                 missing.c_str(), path.c_str());
+  }
+  return core::MakeObservations(model, data, match, observations, error);
+}
+
+bool CalibrateAndWrite(const std::string& command,
+                       const std::string& source,
+                       const core::Observations& observations,
+                       const core::CalibrationOptions& options,
+                       const std::string& directory,
+                       kinematics::Model* model,
+                       std::string* error) {
+  core::CalibrationResult result;
+  if (!core::Calibrate(*model, observations, options, &result, error)) {
+    *error = source + ": " + *error;
+    return false;
+  }
+  kinematics::Model calibrated = *model;
+  if (!core::ApplyCalibration(result, &calibrated, error)) return false;
+  if (!core::WriteCalibratedModel(directory, calibrated, result, error)) return false;
+  for (const core::ScaleGroup& group : result.groups) {
+    std::fprintf(stderr, "wavefit %s: scale %-28s %.4f (%.1f -> %.1f mm)\n", command.c_str(), group.name.c_str(),
+                 group.scale, group.length_before_m * 1e3, group.length_after_m * 1e3);
+  }
+  double largest = 0;
+  std::string largest_name;
+  for (const core::MarkerCalibration& m : result.markers) {
+    if (m.change_m > largest) {
+      largest = m.change_m;
+      largest_name = m.name;
+    }
+  }
+  std::printf("calibration: %zu frames, %d observations, marker RMS %.2f -> %.2f mm (per-frame mean %.2f -> %.2f mm), "
+              "largest offset change %.1f mm (%s), %d iterations (%s), %.2f s -> %s/\n",
+              result.frames.size(), result.observations, result.rms_before_m * 1e3, result.rms_after_m * 1e3,
+              result.mean_frame_rms_before_m * 1e3, result.mean_frame_rms_after_m * 1e3, largest * 1e3,
+              largest_name.c_str(), result.iterations, result.termination.c_str(), result.seconds,
+              directory.c_str());
+  *model = std::move(calibrated);
+  return true;
+}
+
+namespace {
+
+int RunCalibrate(const std::vector<std::string>& args) {
+  const std::string kName = "calibrate";
+  if (!args.empty()) return Fail(kName, "unexpected argument '" + args[0] + "'");
+  if (FLAGS_markers.empty()) return Fail(kName, "--markers=FILE.c3d|FILE.trc is required (the calibration trial)");
+  if (FLAGS_out.empty()) return Fail(kName, "--out=DIR is required");
+  std::string error;
+  core::CalibrationOptions options;
+  if (FLAGS_seed < 0) return Fail(kName, "--seed must be >= 0");
+  options.ik.seed = static_cast<uint32_t>(FLAGS_seed);
+  if (!CalibrationOptionsFromFlags(&options, &error)) return Fail(kName, error);
+  kinematics::Model model;
+  if (!LoadModelFromFlags(kName, /*require_markerset=*/true, &model, &error)) return Fail(kName, error);
+  core::Observations observations;
+  if (!LoadObservations(kName, FLAGS_markers, FLAGS_start, FLAGS_end, model, &observations, &error)) {
+    return Fail(kName, error);
+  }
+  if (!CalibrateAndWrite(kName, FLAGS_markers, observations, options, FLAGS_out, &model, &error)) {
+    return Fail(kName, error);
+  }
+  return 0;
+}
+
+std::vector<std::string> CalibrateSharedFlags() {
+  std::vector<std::string> flags = {"markers", "model", "markerset", "out", "scale", "link_scales",
+                                    "marker_map", "start", "end", "seed"};
+  for (const char* flag : kCalibrationFlags) flags.push_back(flag);
+  return flags;
+}
+
+WAVEFIT_REGISTER_COMMAND(calibrate, Command{
+    "calibrate",
+    "Calibrate the performer: segment scales and marker offsets from a capture; writes model.urdf, markerset.csv, calibration.json.",
+    "--markers=FILE.c3d|FILE.trc --model=FILE.urdf --markerset=FILE.csv --out=DIR [--start=S --end=S] [flags]",
+    __FILE__,
+    CalibrateSharedFlags(),
+    &RunCalibrate,
+    nullptr});
+
+}  // namespace
+}  // namespace wavefit::tools

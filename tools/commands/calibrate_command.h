@@ -1,0 +1,45 @@
+#pragma once
+
+// Shared by `wavefit calibrate` and `wavefit fit --calibrate` (issue 8): the calibration flags
+// (defined in calibrate_command.cc; fit lists them among its shared flags) and the steps both run.
+
+#include <string>
+
+#include "core/calibration.h"
+#include "core/observations.h"
+#include "kinematics/model.h"
+
+namespace wavefit::tools {
+
+/// The calibration flags every command that calibrates accepts.
+inline const char* const kCalibrationFlags[] = {
+    "symmetric_scales", "calibration_frames", "offset_stiffness", "scale_stiffness",
+    "calibration_iterations", "calibrate_scales", "calibrate_offsets"};
+
+/// Copies the calibration flags into `options` (ik left as given). @returns false with a
+/// one-line error naming the flag.
+bool CalibrationOptionsFromFlags(core::CalibrationOptions* options, std::string* error);
+
+/// Reads a capture (.c3d/.trc), optionally restricted to [start, end] s (end < 0: to the end),
+/// renames labels with --marker_map and matches them to the model's markers, printing the
+/// unmatched and missing ones as "wavefit COMMAND: ..." lines on stderr.
+bool LoadObservations(const std::string& command,
+                      const std::string& path,
+                      double start,
+                      double end,
+                      const kinematics::Model& model,
+                      core::Observations* observations,
+                      std::string* error);
+
+/// Calibrates `*model` on `observations` (read from `source`, named in errors), replaces it by
+/// the calibrated model, writes DIR/model.urdf, DIR/markerset.csv and DIR/calibration.json and
+/// prints a summary (scales on stderr, one line on stdout).
+bool CalibrateAndWrite(const std::string& command,
+                       const std::string& source,
+                       const core::Observations& observations,
+                       const core::CalibrationOptions& options,
+                       const std::string& directory,
+                       kinematics::Model* model,
+                       std::string* error);
+
+}  // namespace wavefit::tools
