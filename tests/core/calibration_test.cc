@@ -188,5 +188,37 @@ TEST(Calibrate, RecoversSegmentLengthsWhenEveryOffsetIsOff) {
   EXPECT_LT(r.result.rms_after_m, 0.2 * r.result.rms_before_m);
 }
 
+TEST(Calibrate, RejectsInvalidOptionsAndForeignObservations) {
+  const kinematics::Model model = LoadPerformer(testing::SourcePath("configs/markersets/performer_cmu41.csv"));
+  SynthOptions synth;
+  synth.duration_s = 0.5;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  Observations observations = testing::ObservationsOf(model, capture.markers);
+  CalibrationResult result;
+  CalibrationOptions options;
+  options.offset_stiffness = -1;
+  EXPECT_FALSE(Calibrate(model, observations, options, &result, &error));
+  EXPECT_NE(error.find("offset_stiffness"), std::string::npos) << error;
+  options = CalibrationOptions();
+  options.max_frames = 0;
+  EXPECT_FALSE(Calibrate(model, observations, options, &result, &error));
+  options = CalibrationOptions();
+  Observations foreign = observations;
+  foreign.num_model_markers = 3;
+  EXPECT_FALSE(Calibrate(model, foreign, options, &result, &error));
+  EXPECT_NE(error.find("do not belong"), std::string::npos) << error;
+  Observations nan = observations;
+  nan.list[5].y_W.x() = std::nan("");
+  EXPECT_FALSE(Calibrate(model, nan, options, &result, &error));
+  EXPECT_NE(error.find("non-finite"), std::string::npos) << error;
+  // One frame is enough to run (a static trial).
+  options.max_frames = 1;
+  ASSERT_TRUE(Calibrate(model, observations, options, &result, &error)) << error;
+  EXPECT_EQ(result.frames.size(), 1u);
+  EXPECT_LT(result.rms_after_m, result.rms_before_m + 1e-9);
+}
+
 }  // namespace
 }  // namespace wavefit::core
