@@ -45,28 +45,27 @@ std::string SideFreeKey(const std::string& name) {
   return key;
 }
 
-// Scale groups: bodies with a child joint offset, symmetric pairs merged.
+// Scale groups: joints with an offset from their parent body's origin, symmetric pairs merged.
 std::vector<ScaleGroup> MakeGroups(const kinematics::Model& model, bool symmetric) {
   std::vector<ScaleGroup> groups;
   std::map<std::string, int> by_key;
-  for (int b = 0; b < model.num_bodies(); ++b) {
-    double length2 = 0;
-    for (int j : model.body(b).child_joints) length2 += model.joint(j).X_PC.translation().squaredNorm();
-    if (!(length2 > 1e-12)) continue;
-    const std::string key = symmetric ? SideFreeKey(model.body(b).name) : "";
+  for (int j = 0; j < model.num_joints(); ++j) {
+    const double length = model.joint(j).X_PC.translation().norm();
+    if (!(length > 1e-6)) continue;
+    const std::string key = symmetric ? SideFreeKey(model.joint(j).name) : "";
     auto it = key.empty() ? by_key.end() : by_key.find(key);
     if (it != by_key.end()) {
       ScaleGroup& group = groups[it->second];
-      group.name += "+" + model.body(b).name;
-      group.bodies.push_back(b);
-      group.length_before_m = std::sqrt(group.length_before_m * group.length_before_m + length2);
+      group.name += "+" + model.joint(j).name;
+      group.joints.push_back(j);
+      group.length_before_m = std::hypot(group.length_before_m, length);
       continue;
     }
     if (!key.empty()) by_key[key] = static_cast<int>(groups.size());
     ScaleGroup group;
-    group.name = model.body(b).name;
-    group.bodies = {b};
-    group.length_before_m = std::sqrt(length2);
+    group.name = model.joint(j).name;
+    group.joints = {j};
+    group.length_before_m = length;
     groups.push_back(group);
   }
   return groups;
@@ -207,9 +206,9 @@ bool Calibrate(const kinematics::Model& model,
   result->groups = options.estimate_scales ? MakeGroups(model, options.symmetric_scales)
                                            : std::vector<ScaleGroup>();
   const int num_groups = static_cast<int>(result->groups.size());
-  std::vector<int> group_of_body(model.num_bodies(), -1);
+  std::vector<int> group_of_joint(model.num_joints(), -1);
   for (int g = 0; g < num_groups; ++g) {
-    for (int b : result->groups[g].bodies) group_of_body[b] = g;
+    for (int j : result->groups[g].joints) group_of_joint[j] = g;
   }
   std::vector<double> scales(std::max(num_groups, 1), 1.0);
   std::vector<Eigen::Vector3d> offsets(model.num_markers());
@@ -228,7 +227,7 @@ bool Calibrate(const kinematics::Model& model,
     if (num_groups > 0) blocks.push_back(scales.data());
     blocks.push_back(offsets[o.marker].data());
     problem.AddResidualBlock(
-        residuals::CalibratedMarkerResidual::Create(&model, group_of_body, num_groups, o.marker, o.y_W)
+        residuals::CalibratedMarkerResidual::Create(&model, group_of_joint, num_groups, o.marker, o.y_W)
             .release(),
         loss, blocks);
     loss_used = loss != nullptr;
@@ -302,12 +301,12 @@ bool Calibrate(const kinematics::Model& model,
   result->termination = ceres::TerminationTypeToString(summary.termination_type);
 
   // Results.
-  result->body_scales = model.body_scales();
+  result->joint_scales.assign(model.num_joints(), 1.0);
   for (int g = 0; g < num_groups; ++g) {
     ScaleGroup& group = result->groups[g];
     group.scale = scales[g];
     group.length_after_m = scales[g] * group.length_before_m;
-    for (int b : group.bodies) result->body_scales[b] *= scales[g];
+    for (int j : group.joints) result->joint_scales[j] = scales[g];
   }
   result->p_BM = offsets;
   kinematics::Model calibrated = model;
@@ -331,7 +330,7 @@ bool Calibrate(const kinematics::Model& model,
 
 bool ApplyCalibration(const CalibrationResult& result, kinematics::Model* model, std::string* error) {
   kinematics::Model updated = *model;
-  if (!kinematics::SetBodyScales(result.body_scales, &updated, error)) return false;
+  if (!kinematics::ScaleJointOffsets(result.joint_scales, &updated, error)) return false;
   if (!kinematics::SetMarkerOffsets(result.p_BM, &updated, error)) return false;
   *model = std::move(updated);
   return true;
@@ -354,18 +353,15 @@ bool WriteCalibrationReport(const std::string& path,
   report["seconds"] = result.seconds;
   nlohmann::json groups = nlohmann::json::array();
   for (const ScaleGroup& group : result.groups) {
-    nlohmann::json bodies = nlohmann::json::array();
-    for (int b : group.bodies) bodies.push_back(calibrated.body(b).name);
+    nlohmann::json joints = nlohmann::json::array();
+    for (int j : group.joints) joints.push_back(calibrated.joint(j).name);
     groups.push_back({{"name", group.name},
-                      {"bodies", bodies},
+                      {"joints", joints},
                       {"scale", group.scale},
                       {"length_before_m", group.length_before_m},
                       {"length_after_m", group.length_after_m}});
   }
   report["scale_groups"] = groups;
-  nlohmann::json body_scales = nlohmann::json::object();
-  for (int b = 0; b < calibrated.num_bodies(); ++b) body_scales[calibrated.body(b).name] = result.body_scales[b];
-  report["body_scales"] = body_scales;
   nlohmann::json markers = nlohmann::json::array();
   for (const MarkerCalibration& m : result.markers) {
     markers.push_back({{"name", m.name},

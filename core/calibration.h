@@ -8,11 +8,12 @@
 //    3 visible markers, spread evenly over the observations given (a clip, a window of it, or a
 //    separate static / range-of-motion trial); started from the sequential per-frame IK with the
 //    model as given (core/fit.h, Method::kSequential);
-//  - scale factors s_g of scale groups: each body with a child joint whose origin is not at its
-//    own origin (a bone length, a pelvis or thorax size) is a group, its child joint offsets
-//    multiplied by s_g (kinematics/scaling.h semantics, relative to the model as given); with
-//    symmetric_scales, a left and a right body whose names differ only in a side token (l, r,
-//    left, right between underscores, as core/synth.h's limbs) share one group;
+//  - scale factors s_g of scale groups: each joint whose origin is not at its parent body's
+//    origin (a bone length along the joint offset: thigh, shank, hip centre, lumbar height, ...)
+//    is a group, its offset multiplied by s_g (relative to the model as given; applied with
+//    kinematics::ScaleJointOffsets); with symmetric_scales, a left and a right joint whose names
+//    differ only in a side token (l, r, left, right between underscores, as core/synth.h's limbs)
+//    share one group;
 //  - every marker's offset p_BM (body frame, metres).
 // Cost (all 1/2 sum of squares, metres):
 //   sum_jk |w_j (h_j(q_k; s, p_BM_j) - y*_jk)|^2               markers (CalibratedMarkerResidual)
@@ -40,7 +41,7 @@ struct CalibrationOptions {
   int max_frames = 200;           ///< Calibration frames used (evenly spread), >= 1.
   bool estimate_scales = true;
   bool estimate_offsets = true;
-  bool symmetric_scales = true;   ///< Left/right bodies share one scale.
+  bool symmetric_scales = true;   ///< Left/right joints share one scale.
   double offset_stiffness = 0.1;  ///< k_j of markers without a stiffness of their own, >= 0.
   double scale_stiffness = 0.1;   ///< c, >= 0.
   double min_scale = 0.5, max_scale = 2.0;
@@ -53,11 +54,11 @@ struct CalibrationOptions {
   bool IsValid(std::string* error) const;
 };
 
-/// One scale group: the bodies it scales, the factor found (relative to the model as given) and
-/// L_g before and after (metres).
+/// One scale group: the joint offsets it scales, the factor found (relative to the model as
+/// given) and L_g before and after (metres).
 struct ScaleGroup {
-  std::string name;  ///< Body name, or "l_femur+r_femur" for a symmetric pair.
-  std::vector<int> bodies;
+  std::string name;  ///< Joint name, or "l_knee_flexion+r_knee_flexion" for a symmetric pair.
+  std::vector<int> joints;
   double scale = 1;
   double length_before_m = 0, length_after_m = 0;
 };
@@ -72,7 +73,7 @@ struct MarkerCalibration {
 
 struct CalibrationResult {
   std::vector<ScaleGroup> groups;
-  std::vector<double> body_scales;      ///< Final scales relative to the file (as model.body_scales()).
+  std::vector<double> joint_scales;     ///< Per joint: factor of its offset (ScaleJointOffsets).
   std::vector<Eigen::Vector3d> p_BM;    ///< Final marker offsets, model marker order.
   std::vector<MarkerCalibration> markers;
   std::vector<int> frames;              ///< Calibration frames (indices into the observations).
@@ -96,7 +97,7 @@ bool Calibrate(const kinematics::Model& model,
                CalibrationResult* result,
                std::string* error);
 
-/// Sets the result's body scales and marker offsets on `*model` (the model calibrated, or a copy
+/// Applies the result's joint offset factors and marker offsets to `*model` (the model calibrated, or a copy
 /// of it). All or nothing. @returns false with `error` when the sizes do not fit the model.
 bool ApplyCalibration(const CalibrationResult& result, kinematics::Model* model, std::string* error);
 

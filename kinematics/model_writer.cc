@@ -59,14 +59,31 @@ bool WriteScaledUrdf(const Model& model, const std::string& path, std::string* e
        joint = joint->NextSiblingElement("joint")) {
     const TiXmlElement* parent = joint->FirstChildElement("parent");
     const char* name = joint->Attribute("name");
+    const std::string joint_name = name ? name : "?";
     double scale = 1;
-    if (parent == nullptr || !scale_of_link(parent->Attribute("link"), &scale)) {
-      *error = model.source() + ": joint '" + (name ? name : "?") +
+    const char* parent_link = parent != nullptr ? parent->Attribute("link") : nullptr;
+    if (!scale_of_link(parent_link, &scale)) {
+      *error = model.source() + ": joint '" + joint_name +
                "': parent link not in the model (file changed since loading?)";
       return false;
     }
-    if (!ScaleOrigin(joint->FirstChildElement("origin"), scale)) {
-      *error = model.source() + ": joint '" + (name ? name : "?") + "': malformed origin xyz";
+    TiXmlElement* origin = joint->FirstChildElement("origin");
+    const int index = model.FindJoint(joint_name);
+    if (index >= 0) {
+      // A movable joint: its origin as the model has it (body scales and any per-joint offset
+      // factors), re-expressed from the body frame in the parent link's frame:
+      // X_PC = X_BL origin, so origin.t = R_BL^T (p_PC - p_BL).
+      const LinkFrame* frame = model.FindLink(parent_link);
+      const Eigen::Vector3d p = frame->X_BL.linear().transpose() *
+                                (model.joint(index).X_PC.translation() - frame->X_BL.translation());
+      if (origin == nullptr) {
+        joint->InsertEndChild(TiXmlElement("origin"));
+        origin = joint->LastChild("origin")->ToElement();
+      }
+      const std::string xyz = FormatNumber(p.x()) + " " + FormatNumber(p.y()) + " " + FormatNumber(p.z());
+      origin->SetAttribute("xyz", xyz.c_str());
+    } else if (!ScaleOrigin(origin, scale)) {
+      *error = model.source() + ": joint '" + joint_name + "': malformed origin xyz";
       return false;
     }
   }

@@ -9,11 +9,12 @@
 
 namespace wavefit::kinematics {
 
-/// Writes the URDF the model was loaded from (model.source()) with its current body scales baked
-/// in: every <joint> origin (movable or fixed) is multiplied by the scale of the body its parent
-/// link belongs to, and every <inertial>/<visual>/<collision> origin of a link by the scale of
-/// that link's body; everything else (rpy, axes, limits, masses, shapes and meshes) is kept as
-/// it is. Loading the result gives the same kinematics with all body scales 1. Written
+/// Writes the URDF the model was loaded from (model.source()) with its current geometry baked in:
+/// every movable joint's origin xyz is the model's (body scales and ScaleJointOffsets factors,
+/// re-expressed in the parent link's frame), every fixed joint's origin and every
+/// <inertial>/<visual>/<collision> origin is multiplied by the scale of the body its (parent)
+/// link belongs to; everything else (rpy, axes, limits, masses, shapes and meshes) is kept as it
+/// is. Loading the result gives the same kinematics with all body scales 1. Written
 /// atomically. @returns false with a one-line `error`: no source file, "PATH: ..." (unreadable
 /// or not XML, a link of the file missing from the model, output not writable).
 bool WriteScaledUrdf(const Model& model, const std::string& path, std::string* error);

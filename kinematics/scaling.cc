@@ -28,6 +28,28 @@ bool SetBodyScales(const std::vector<double>& body_scales, Model* model, std::st
   return true;
 }
 
+bool ScaleJointOffsets(const std::vector<double>& factors, Model* model, std::string* error) {
+  if (static_cast<int>(factors.size()) != model->num_joints()) {
+    std::ostringstream message;
+    message << "expected " << model->num_joints() << " joint offset factors, got " << factors.size();
+    *error = message.str();
+    return false;
+  }
+  for (int j = 0; j < model->num_joints(); ++j) {
+    if (!std::isfinite(factors[j]) || factors[j] <= 0) {
+      std::ostringstream message;
+      message << "offset factor of joint '" << model->joint(j).name << "' must be positive, got " << factors[j];
+      *error = message.str();
+      return false;
+    }
+  }
+  std::vector<Eigen::Vector3d>& p_PC_file = internal::ModelAccess::p_PC_file(model);
+  for (int j = 0; j < model->num_joints(); ++j) p_PC_file[j] *= factors[j];
+  // Recomputes the scaled origins, home poses and twists.
+  internal::ModelAccess::SetBodyScales(std::vector<double>(model->body_scales()), model);
+  return true;
+}
+
 bool SetMarkerOffsets(const std::vector<Eigen::Vector3d>& p_BM, Model* model, std::string* error) {
   if (static_cast<int>(p_BM.size()) != model->num_markers()) {
     std::ostringstream message;

@@ -32,6 +32,12 @@ bool ApplyScales(double uniform_scale,
 /// calibration. @returns false with `error` on a bad size or value.
 bool SetBodyScales(const std::vector<double>& body_scales, Model* model, std::string* error);
 
+/// Multiplies each joint's origin in its parent body (a bone length along the joint offset) by
+/// `factors[j]` (size model->num_joints(), each > 0 and finite), on top of the body scales; e.g.
+/// from a calibration. Relative to the current model, so calls compound; body scales, link
+/// frames and markers are unchanged. @returns false with `error` on a bad size or value.
+bool ScaleJointOffsets(const std::vector<double>& factors, Model* model, std::string* error);
+
 /// Sets every marker's offset p_BM (size model->num_markers(), metres, body frame at the current
 /// scales, finite), e.g. from a calibration; later scale changes scale them from there.
 /// @returns false with `error` on a bad size or value.

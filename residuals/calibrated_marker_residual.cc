@@ -8,7 +8,7 @@
 namespace wavefit::residuals {
 
 CalibratedMarkerResidual::CalibratedMarkerResidual(const kinematics::Model* model,
-                                                   const std::vector<int>& group_of_body,
+                                                   const std::vector<int>& group_of_joint,
                                                    int num_groups,
                                                    int marker,
                                                    const Eigen::Vector3d& y_W)
@@ -16,7 +16,7 @@ CalibratedMarkerResidual::CalibratedMarkerResidual(const kinematics::Model* mode
   weight_ = model->markers()[marker].weight;
   for (int b = model->markers()[marker].body; b > 0; b = model->body(b).parent) {
     const int joint = model->body(b).joint;
-    path_.push_back({joint, group_of_body[model->joint(joint).parent_body]});
+    path_.push_back({joint, group_of_joint[joint]});
   }
   std::reverse(path_.begin(), path_.end());
   set_num_residuals(3);
@@ -27,12 +27,12 @@ CalibratedMarkerResidual::CalibratedMarkerResidual(const kinematics::Model* mode
 
 std::unique_ptr<ceres::CostFunction> CalibratedMarkerResidual::Create(
     const kinematics::Model* model,
-    const std::vector<int>& group_of_body,
+    const std::vector<int>& group_of_joint,
     int num_groups,
     int marker,
     const Eigen::Vector3d& y_W) {
   return std::unique_ptr<ceres::CostFunction>(
-      new CalibratedMarkerResidual(model, group_of_body, num_groups, marker, y_W));
+      new CalibratedMarkerResidual(model, group_of_joint, num_groups, marker, y_W));
 }
 
 bool CalibratedMarkerResidual::Evaluate(double const* const* parameters,

@@ -11,13 +11,13 @@
 namespace wavefit::residuals {
 namespace {
 
-// Groups of the test tree: root (shoulder and slide offsets) and slider (wrist offset) share
-// group 0, upper (elbow offset) is group 1; lower and tip are in none.
+// Groups of the test tree's joint offsets: shoulder and wrist share group 0, elbow is group 1,
+// slide is in none.
 std::vector<int> TestGroups(const kinematics::Model& model) {
-  std::vector<int> group(model.num_bodies(), -1);
-  group[model.FindBody("root")] = 0;
-  group[model.FindBody("slider")] = 0;
-  group[model.FindBody("upper")] = 1;
+  std::vector<int> group(model.num_joints(), -1);
+  group[model.FindJoint("shoulder")] = 0;
+  group[model.FindJoint("wrist")] = 0;
+  group[model.FindJoint("elbow")] = 1;
   return group;
 }
 
@@ -37,20 +37,23 @@ TEST(CalibratedMarkerResidual, MatchesForwardKinematicsOfTheScaledModel) {
   const std::vector<int> group = TestGroups(model);
   std::mt19937 rng(8);
   const double s[2] = {1.13, 0.91};
-  // The same scales applied to the model (its markers then scale too: pass their scaled offsets).
+  // The same factors applied to the model's joint offsets (on top of body scales, which the
+  // residual takes as given).
   kinematics::Model scaled = model;
-  std::vector<double> body_scales(model.num_bodies(), 1.0);
-  for (int b = 0; b < model.num_bodies(); ++b) {
-    if (group[b] >= 0) body_scales[b] = s[group[b]];
+  ASSERT_TRUE(kinematics::SetBodyScales(std::vector<double>(model.num_bodies(), 1.2), &scaled, &error)) << error;
+  kinematics::Model reference = scaled;
+  std::vector<double> factors(model.num_joints(), 1.0);
+  for (int j = 0; j < model.num_joints(); ++j) {
+    if (group[j] >= 0) factors[j] = s[group[j]];
   }
-  ASSERT_TRUE(kinematics::SetBodyScales(body_scales, &scaled, &error)) << error;
+  ASSERT_TRUE(kinematics::ScaleJointOffsets(factors, &scaled, &error)) << error;
   kinematics::ModelData data(scaled);
   for (int state = 0; state < 5; ++state) {
     const Eigen::VectorXd q = RandomQ(model, &rng);
     kinematics::ForwardKinematics(scaled, q, &data);
     for (int j = 0; j < model.num_markers(); ++j) {
       const Eigen::Vector3d y = Eigen::Vector3d::Zero();
-      auto cost = CalibratedMarkerResidual::Create(&model, group, 2, j, y);
+      auto cost = CalibratedMarkerResidual::Create(&reference, group, 2, j, y);
       const Eigen::Vector3d p_BM = scaled.markers()[j].p_BM;
       const double* parameters[] = {q.data(), s, p_BM.data()};
       Eigen::Vector3d e;
@@ -103,7 +106,7 @@ TEST(CalibratedMarkerResidual, JacobianMatchesNumericDiffAtRandomStates) {
       }
     }
     // Scales reach a marker only through the joints on its path: lower's markers depend on
-    // group 0 (the shoulder) and group 1 (the elbow); the tip's on group 0 only.
+    // group 0 (the shoulder) and group 1 (the elbow); the tip's on group 0 only (the wrist).
     if (model.markers()[j].body == model.FindBody("tip")) {
       EXPECT_EQ(J[1].col(1).norm(), 0.0);
       EXPECT_GT(J[1].col(0).norm(), 0.0);
@@ -117,7 +120,7 @@ TEST(CalibratedMarkerResidual, WithoutScaleGroupsHasTwoBlocksAndSkipsNullJacobia
   std::string error;
   ASSERT_TRUE(testing::MakeTestModel(&model, &error)) << error;
   const int j = model.FindMarker("L2");
-  auto cost = CalibratedMarkerResidual::Create(&model, std::vector<int>(model.num_bodies(), -1), 0, j,
+  auto cost = CalibratedMarkerResidual::Create(&model, std::vector<int>(model.num_joints(), -1), 0, j,
                                                Eigen::Vector3d(0.1, 0, 0));
   ASSERT_EQ(cost->parameter_block_sizes().size(), 2u);
   std::mt19937 rng(3);

@@ -123,7 +123,7 @@ TEST(CalibrateCommand, BadInputFailsWithOneLineAndWritesNothing) {
 // The Hamner running trial: OpenSim's own IK (outputReference) has a per-frame marker RMS of
 // 25.2 mm on average. wavefit's per-frame IK (fit --method=sequential) with the nominal performer
 // and after calibrating it on the trial, as measured when this test was written: 21.7 mm and
-// 5.3 mm. The bounds guard against regressions.
+// 5.4 mm. The bounds guard against regressions.
 TEST(CalibrateCommand, HamnerRunningMarkerRmsWithAndWithoutCalibration) {
   const std::string trc = SharedDataPath("opensim/hamner_running/subject02_running.trc");
   WAVEFIT_REQUIRE_SHARED_DATA(trc);

@@ -15,7 +15,7 @@
 #include "tools/command.h"
 #include "tools/flags.h"
 
-DEFINE_bool(symmetric_scales, true, "Calibration: left and right bodies (l/r/left/right name tokens) share one scale.");
+DEFINE_bool(symmetric_scales, true, "Calibration: left and right joint offsets (names differing in an l/r/left/right token) share one scale.");
 DEFINE_int32(calibration_frames, 200, "Calibration: at most this many frames, spread evenly over the calibration data.");
 DEFINE_double(offset_stiffness, 0.1, "Calibration: stiffness of the prior holding a marker offset near the marker set's (markers without a 'stiffness' column value); moving a marker by d must lower its mean squared error by (stiffness d)^2.");
 DEFINE_double(scale_stiffness, 0.1, "Calibration: stiffness of the prior holding scales near 1; a bone length change D costs like one marker stiffness*D off in every frame.");
