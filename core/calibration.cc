@@ -233,8 +233,6 @@ bool Calibrate(const kinematics::Model& model,
     loss_used = loss != nullptr;
   }
   if (loss_used) unused_loss.release();
-  ceres::Problem::Options unused;
-  (void)unused;
   for (int k = 0; k < num_frames; ++k) {
     double* q = poses[k].data();
     if (!problem.HasParameterBlock(q)) continue;

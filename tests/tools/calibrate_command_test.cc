@@ -83,6 +83,19 @@ TEST(CalibrateCommand, FitCalibrateWritesTheCalibratedModelIntoItsOutput) {
   EXPECT_NE(result.output.find("calibration: 20 frames"), std::string::npos) << result.output;
 }
 
+TEST(CalibrateCommand, FitCalibratesOnASeparateTrialAndFitsAWindow) {
+  const std::string out = ::testing::TempDir() + "fit_calibrate_separate";
+  const auto result = RunWavefit("fit --calibrate --calibration_markers=" + SyntheticClip() +
+                                 " --calibration_frames=15 --method=sequential --start=0.5 --end=1.5 --markers=" +
+                                 SyntheticClip() + " " + kModelFlags + " --out=" + out);
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  // The calibration used the separate trial (thinned to 15 frames), the fit only the window.
+  EXPECT_EQ(ReadJson(out + "/calibration.json")["frames"], 15);
+  const auto report = ReadJson(out + "/report.json");
+  EXPECT_LT(report["duration_s"].get<double>(), 1.01);
+  EXPECT_LT(report["marker_rms_m"].get<double>(), 0.0015);
+}
+
 TEST(CalibrateCommand, BadInputFailsWithOneLineAndWritesNothing) {
   const std::string out = ::testing::TempDir() + "calibrate_bad";
   const std::string bad_set = ::testing::TempDir() + "bad_stiffness.csv";
