@@ -248,27 +248,24 @@ Eigen::MatrixXd FilledSequentialPoses(const kinematics::Model& model,
                                       std::set<int>* underdetermined,
                                       FitResult* result);
 
-// Refinement step of the adaptive loop (§3.3): for every maximal run of frames whose marker RMS
-// exceeds `tolerance` (and that is not stalled), activates the wavelets of the coarsest level
-// that has inactive, never-removed ones centred in (or next to) the run. `refined` receives the
-// frames of the runs refined. @returns the number of wavelets added.
-int AddWaveletsWherePoor(const std::vector<double>& per_frame_rms,
-                         double tolerance,
-                         const std::vector<bool>& stalled,
+// Refinement step of the adaptive loop (§3.3): for every maximal run of `poor` frames, activates
+// the wavelets of the coarsest level that has inactive, never-removed ones centred in (or next
+// to) the run. `refined` receives the frames of the runs refined. @returns the number added.
+int AddWaveletsWherePoor(const std::vector<bool>& poor,
                          const std::set<FunctionKey>& banned,
                          const std::vector<double>& frame_s,
                          basis::MultiresolutionBasis* basis,
                          std::vector<bool>* refined) {
-  const int frames = static_cast<int>(per_frame_rms.size());
+  const int frames = static_cast<int>(poor.size());
   refined->assign(frames, false);
   int added = 0;
   for (int k = 0; k < frames;) {
-    if (!(per_frame_rms[k] > tolerance) || stalled[k]) {
+    if (!poor[k]) {
       ++k;
       continue;
     }
     int end = k;
-    while (end + 1 < frames && per_frame_rms[end + 1] > tolerance && !stalled[end + 1]) ++end;
+    while (end + 1 < frames && poor[end + 1]) ++end;
     for (int level = basis->coarse_level(); level < basis->max_level(); ++level) {
       // Centres of level-j wavelets are about 2^-j apart: a window one spacing wider on each
       // side always holds one, however short the bad interval.
@@ -290,15 +287,21 @@ int AddWaveletsWherePoor(const std::vector<double>& per_frame_rms,
 }
 
 // Intervals refined last time whose error fell by less than `min_improvement` stay at their
-// resolution: the remaining error is model error, not missing resolution (paper §4).
+// resolution: the remaining error is model error, not missing resolution (paper §4). With the
+// per-frame IK's errors at hand (`floor`, empty otherwise) that is checked: a frame fitted more
+// than twice as badly as the IK fits it is not stalled, since a level too coarse for a periodic
+// motion (a running stride) gains nothing until a finer one resolves it.
 void MarkStalled(const std::vector<double>& per_frame_rms,
                  const std::vector<double>& previous_rms,
                  const std::vector<bool>& refined,
+                 const std::vector<double>& floor,
                  double min_improvement,
                  std::vector<bool>* stalled) {
   if (previous_rms.empty()) return;
   for (size_t k = 0; k < per_frame_rms.size(); ++k) {
-    if (refined[k] && per_frame_rms[k] > (1 - min_improvement) * previous_rms[k]) (*stalled)[k] = true;
+    if (!refined[k] || per_frame_rms[k] <= (1 - min_improvement) * previous_rms[k]) continue;
+    if (!floor.empty() && per_frame_rms[k] > 2 * floor[k]) continue;
+    (*stalled)[k] = true;
   }
 }
 
@@ -314,12 +317,16 @@ bool FitBatch(const kinematics::Model& model,
   const int max_level = adaptive ? options.max_level : options.bspline_level;
   basis::MultiresolutionBasis basis(options.degree, coarse, max_level);
   Eigen::MatrixXd poses = base_poses;
+  std::vector<double> ik_rms;  // per-frame marker RMS of the sequential IK, when computed
   if (options.initial_guess == InitialGuess::kSequential) {
     // A good start keeps the limbs out of local minima that the rigid start (joints at zero)
     // falls into; the per-frame solves cost a small fraction of one batch iteration.
     FitResult scratch;
     std::set<int> underdetermined;
     poses = FilledSequentialPoses(model, observations, options, base_poses, &underdetermined, &scratch);
+    ik_rms = ComputeFitErrors(model, observations,
+                              Trajectory::FromSamples(observations.times, poses, model.dof_names()))
+                 .per_frame_rms_m;
   }
   Eigen::MatrixXd coefficients = InitialCoefficients(model, basis, frame_s, poses);
   const double noise = EstimateMarkerNoise(observations);
@@ -335,19 +342,22 @@ bool FitBatch(const kinematics::Model& model,
   std::vector<bool> refined(observations.num_frames(), false);
   std::vector<double> previous_rms;
   int added = 0, removed = 0;
-  if (adaptive && options.refine_initial_guess) {
-    // The first refinements, on the projected initial guess instead of solutions: the same
-    // rule, without a Ceres solve per level (the coarse rounds cannot fit real motion anyway).
-    std::vector<bool> guess_stalled(observations.num_frames(), false), guess_refined;
-    std::vector<double> guess_previous;
+  if (adaptive && options.refine_initial_guess && options.initial_guess == InitialGuess::kSequential) {
+    // The first refinements, on the projected initial guess instead of solutions, without a
+    // Ceres solve per level: a frame is refined while the projection fits its markers worse
+    // than the tolerance and than the per-frame IK it projects (by 10 %), so the solve starts
+    // at about the resolution the motion needs. (The stall rule of the solve rounds does not
+    // apply here: a level too coarse for a periodic motion, e.g. a running stride, gains
+    // nothing until a finer one resolves it.)
+    std::vector<bool> poor(observations.num_frames()), guess_refined;
     for (;;) {
       const FitErrors guess = ComputeFitErrors(model, observations, to_trajectory(coefficients));
-      if (!guess_refined.empty()) {
-        MarkStalled(guess.per_frame_rms_m, guess_previous, guess_refined, options.min_improvement, &guess_stalled);
+      VLOG(1) << "initial guess on " << basis.num_active() << " functions: marker RMS "
+              << guess.marker_rms_m * 1e3 << " mm";
+      for (int k = 0; k < observations.num_frames(); ++k) {
+        poor[k] = guess.per_frame_rms_m[k] > std::max(result->tolerance_m, 1.1 * ik_rms[k]);
       }
-      guess_previous = guess.per_frame_rms_m;
-      const int guess_added = AddWaveletsWherePoor(guess.per_frame_rms_m, result->tolerance_m, guess_stalled,
-                                                   banned, frame_s, &basis, &guess_refined);
+      const int guess_added = AddWaveletsWherePoor(poor, banned, frame_s, &basis, &guess_refined);
       if (guess_added == 0) break;
       added += guess_added;
       coefficients = InitialCoefficients(model, basis, frame_s, poses);
@@ -376,15 +386,19 @@ bool FitBatch(const kinematics::Model& model,
     }
 
     // Intervals refined last round that did not improve enough stay at their resolution.
-    MarkStalled(errors.per_frame_rms_m, previous_rms, refined, options.min_improvement, &stalled);
+    MarkStalled(errors.per_frame_rms_m, previous_rms, refined, ik_rms, options.min_improvement, &stalled);
     previous_rms = errors.per_frame_rms_m;
 
-    // Remove wavelets whose coefficients are all small (§3.3).
+    // Remove wavelets whose coefficients are all small (§3.3). Removal saves solver work, but
+    // the complete levels the solve lifts to B-splines cost nothing extra per frame, and
+    // removing one of their wavelets would make the next solve pay for every wavelet of them:
+    // they are kept.
     const std::vector<basis::FunctionId> old_active = basis.active();
+    const int keep_below = options.lift_complete_levels ? basis::LiftedBasis(basis).level() : basis.coarse_level();
     removed = 0;
     for (size_t a = 0; a < old_active.size(); ++a) {
       const auto& id = old_active[a];
-      if (!id.is_wavelet) continue;
+      if (!id.is_wavelet || id.level < keep_below) continue;
       if (coefficients.row(a).cwiseAbs().maxCoeff() < options.coefficient_threshold) {
         basis.RemoveWavelet(id.level, id.index);
         banned.insert(KeyOf(id));
@@ -392,8 +406,11 @@ bool FitBatch(const kinematics::Model& model,
       }
     }
     // Add the next finer wavelets centred where the fit is poor.
-    added = AddWaveletsWherePoor(errors.per_frame_rms_m, result->tolerance_m, stalled, banned, frame_s,
-                                 &basis, &refined);
+    std::vector<bool> poor(observations.num_frames());
+    for (int k = 0; k < observations.num_frames(); ++k) {
+      poor[k] = errors.per_frame_rms_m[k] > result->tolerance_m && !stalled[k];
+    }
+    added = AddWaveletsWherePoor(poor, banned, frame_s, &basis, &refined);
     if (added == 0 && removed == 0) break;
     coefficients = Remap(old_active, coefficients, basis);
   }

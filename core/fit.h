@@ -62,10 +62,13 @@ struct FitOptions {
   /// same minimum; far fewer nonzeros in J^T J. Off with dump_jacobian (which shows the
   /// paper's wavelet structure).
   bool lift_complete_levels = true;
-  /// Method::kWavelet: before the first solve, refine the basis on the projected initial guess
-  /// (the loop's own add rule, re-projecting instead of solving) so that round 0 starts near the
-  /// resolution the motion needs.
-  bool refine_initial_guess = true;
+  /// Method::kWavelet with the sequential initial guess: before the first solve, refine the
+  /// basis on the projected guess (a frame while the projection fits worse than the tolerance
+  /// and than the per-frame IK by 10 %), re-projecting instead of solving. Fewer rounds (a 5 s
+  /// clip: 3 instead of 143 Ceres iterations, 2.2x less CPU), but the solve then starts from the
+  /// IK's own glitches: under heavy occlusion (a 3 s clip, 25 % missing and a limb dropout) it
+  /// ended at 6.9 deg joint RMS instead of 0.8. Off by default.
+  bool refine_initial_guess = false;
 
   Method method = Method::kWavelet;
   int degree = 3;            ///< B-spline degree m of the basis (1..5).

@@ -125,6 +125,35 @@ TEST(FitTrajectory, LiftedBasisReachesTheSameMinimum) {
   EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-4);
 }
 
+TEST(FitTrajectory, RefiningOnTheInitialGuessSavesSolvesNotAccuracy) {
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = 3;
+  synth.rate_hz = 60;
+  synth.noise_mm = 1;
+  synth.occlusion_rate = 0.2;
+  synth.seed = 21;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  FitOptions refined;
+  refined.refine_initial_guess = true;
+  FitOptions plain;
+  plain.refine_initial_guess = false;
+  const FitResult a = Fit(model, observations, refined);
+  const FitResult b = Fit(model, observations, plain);
+  // Round 0 already holds wavelets, and the fit needs fewer rounds and Ceres iterations.
+  EXPECT_GT(a.rounds.front().functions_per_level.size(), 1u);
+  EXPECT_EQ(b.rounds.front().functions_per_level.size(), 1u);
+  EXPECT_LT(a.rounds.size(), b.rounds.size());
+  EXPECT_LT(a.iterations, b.iterations / 2);
+  const double rms_a = ComputeFitErrors(model, observations, a.trajectory).marker_rms_m;
+  const double rms_b = ComputeFitErrors(model, observations, b.trajectory).marker_rms_m;
+  EXPECT_LT(rms_a, 1.03 * rms_b);
+  EXPECT_LT(JointRmsDeg(a, capture), 1.1 * JointRmsDeg(b, capture));
+}
+
 TEST(FitTrajectory, AddedWaveletsConcentrateOnTheFastMovement) {
   const kinematics::Model model = Performer();
   SynthOptions synth;
@@ -229,6 +258,35 @@ TEST(FitTrajectory, RealCmuCaptureFitsEndToEnd) {
     EXPECT_LT(errors.marker_rms_m, 0.05) << MethodName(method);
     EXPECT_EQ(errors.observations, 41 * observations.num_frames());
   }
+}
+
+TEST(FitTrajectory, RunningCaptureFitsAsWellAsPerFrameIk) {
+  // Hamner running, uncalibrated performer: about 2 cm of model error per marker. The coarse
+  // levels cannot represent a stride, so refining them gains little until a finer level
+  // resolves it; the loop must neither take that for model error and stop early, nor leave the
+  // batch fit worse than per-frame IK. (Without the soft joint limits the batch solve ends in a
+  // worse minimum, 33 mm against 24.)
+  const std::string path = testing::SharedDataPath("opensim/hamner_running/subject02_running.trc");
+  WAVEFIT_REQUIRE_SHARED_DATA(path);
+  kinematics::Model model;
+  std::string error;
+  ASSERT_TRUE(kinematics::LoadUrdf(SourcePath("configs/models/performer.urdf"), &model, &error)) << error;
+  ASSERT_TRUE(kinematics::LoadMarkerSet(SourcePath("configs/markersets/performer_hamner.csv"), &model, &error))
+      << error;
+  io::MarkerData data;
+  ASSERT_TRUE(io::ReadMarkers(path, &data, &error)) << error;
+  ASSERT_TRUE(io::SelectTimeWindow(0, 4.0, &data, &error)) << error;
+  const Observations observations = ObservationsOf(model, data);
+  FitOptions wavelet;  // as `wavefit fit` runs it: with the default plug-ins (soft joint limits)
+  wavelet.terms = DefaultTerms();
+  FitOptions sequential;
+  sequential.method = Method::kSequential;
+  const double wavelet_rms = ComputeFitErrors(model, observations, Fit(model, observations, wavelet).trajectory).marker_rms_m;
+  const double sequential_rms =
+      ComputeFitErrors(model, observations, Fit(model, observations, sequential).trajectory).marker_rms_m;
+  RecordProperty("wavelet_marker_rms_mm", std::to_string(wavelet_rms * 1e3));
+  RecordProperty("sequential_marker_rms_mm", std::to_string(sequential_rms * 1e3));
+  EXPECT_LT(wavelet_rms, 1.1 * sequential_rms);
 }
 
 }  // namespace

@@ -47,7 +47,7 @@ DEFINE_string(initial_guess, "sequential", "Start of the batch solve: sequential
 DEFINE_int32(restarts, 8, "Random restarts of each limb chain in per-frame IK (first frame and frames whose error jumps); 0: none.");
 DEFINE_bool(compress_frames, true, "Compress each frame's marker residuals to one per chain (same cost, gradient and Gauss-Newton matrix; faster); off with a robust loss or a non-chain layout.");
 DEFINE_bool(lift_levels, true, "Solve complete wavelet levels as the equivalent finer B-splines (same subspace and minimum, sparser J^T J; off with --dump_jacobian).");
-DEFINE_bool(refine_initial_guess, true, "Wavelet method: refine the basis on the projected initial guess before the first solve (fewer rounds).");
+DEFINE_bool(refine_initial_guess, false, "Wavelet method: refine the basis on the projected sequential guess before the first solve (fewer rounds on clean captures; less robust under heavy occlusion).");
 DEFINE_string(block_layout, "chain", "Ceres parameter blocks: chain (per basis function and kinematic chain) | function (all DOFs of a function) | dof.");
 DEFINE_string(dump_jacobian, "", "Write Ceres' Jacobian at the batch solution to FILE as 'row col value' lines (paper Fig. 3-4).");
 DEFINE_string(limit_mapping, "none", "none | scale: after the fit, scale and translate each joint trajectory whose range exceeds its URDF limits into them (the paper's §4), in the written trajectory files and the export.");
