@@ -238,9 +238,7 @@ bool FitBatch(const kinematics::Model& model,
     poses = FilledSequentialPoses(model, observations, options, base_poses, &underdetermined, &scratch);
   }
   Eigen::MatrixXd coefficients = InitialCoefficients(model, basis, frame_s, poses);
-  const double noise = EstimateMarkerNoise(observations);
-  result->tolerance_m = options.tolerance_mm > 0 ? options.tolerance_mm * 1e-3
-                                                 : std::max(0.05e-3, 1.25 * std::sqrt(3.0) * noise);
+  result->tolerance_m = options.tolerance_mm > 0 ? options.tolerance_mm * 1e-3 : DefaultToleranceM(observations);
   auto to_trajectory = [&](const Eigen::MatrixXd& c) {
     return Trajectory::FromBasis(basis, c, model.dof_names(), observations.start_time(),
                                  observations.duration());
@@ -633,6 +631,10 @@ bool FitOptions::IsValid(std::string* error) const {
   return true;
 }
 
+double DefaultToleranceM(const Observations& observations) {
+  return std::max(0.05e-3, 1.25 * std::sqrt(3.0) * EstimateMarkerNoise(observations));
+}
+
 double EstimateMarkerNoise(const Observations& observations) {
   // Fourth differences of each marker's path over five consecutive visible frames: smooth motion
   // contributes d^4y/dt^4 dt^4 (micrometres at mocap rates), white noise of standard deviation
@@ -708,7 +710,7 @@ bool FitTrajectory(const kinematics::Model& model,
     *error = "the model has no markers (give --markerset)";
     return false;
   }
-  const Eigen::MatrixXd base_poses = InitialBasePoses(model, observations);
+  const Eigen::MatrixXd base_poses = InitialBasePoses(model, observations, options.base_rotation_reference);
   if (base_poses.rows() == 0) {
     *error = "no frame has 3 visible markers on one body: cannot place the floating base";
     return false;

@@ -88,6 +88,10 @@ struct FitOptions {
   std::string dump_jacobian;
   /// Called after every round of the adaptive loop (and the single solve of kBSpline).
   std::function<void(const struct RoundSummary&)> on_round;
+  /// The floating base's rotation vectors are unwrapped (|r| may exceed pi) starting from the
+  /// equivalent nearest this; the windowed fit passes the previous window's value so that
+  /// neighbouring windows agree on the branch.
+  Eigen::Vector3d base_rotation_reference = Eigen::Vector3d::Zero();
 
   bool IsValid(std::string* error) const;
 };
@@ -106,6 +110,20 @@ struct RoundSummary {
   std::string termination;
 };
 
+/// One window of a windowed fit (core/windowed_fit.h).
+struct WindowSummary {
+  int index = 0;            ///< 0-based
+  int first_frame = 0;      ///< Frames of the clip in the window, inclusive.
+  int last_frame = 0;
+  double start_time = 0;    ///< s
+  double end_time = 0;      ///< s
+  int rounds = 0;
+  int iterations = 0;
+  int functions = 0;        ///< Active basis functions at the end.
+  double marker_rms_m = 0;  ///< The window's own fit over its frames.
+  double seconds = 0;
+};
+
 struct FitResult {
   Trajectory trajectory;
   std::vector<RoundSummary> rounds;
@@ -120,6 +138,8 @@ struct FitResult {
   std::vector<int> underdetermined_frames;
   /// Batch methods with FitOptions::dump_jacobian: "row col value" lines of J at the solution.
   std::string jacobian;
+  /// Windowed fits: one entry per window (rounds then holds every window's rounds in order).
+  std::vector<WindowSummary> windows;
 };
 
 /// Recovers q(t) from the observations (paper eq. 5). Never aborts on non-convergence: the
@@ -144,6 +164,10 @@ struct FitErrors {
 FitErrors ComputeFitErrors(const kinematics::Model& model,
                            const Observations& observations,
                            const Trajectory& trajectory);
+
+/// The per-frame marker RMS above which the adaptive loop adds wavelets when
+/// FitOptions::tolerance_mm <= 0, m: derived from EstimateMarkerNoise.
+double DefaultToleranceM(const Observations& observations);
 
 /// Marker noise estimate from fourth differences of the measured paths (robust, metres per
 /// coordinate), used to derive the default tolerance.

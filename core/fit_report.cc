@@ -132,6 +132,21 @@ bool WriteFitOutputs(const kinematics::Model& model,
                       {"seconds", round.seconds}});
   }
   report["rounds"] = rounds;
+  // Windowed fits (core/windowed_fit.h): rounds above are every window's, in order.
+  nlohmann::json windows = nlohmann::json::array();
+  for (const WindowSummary& window : result.windows) {
+    windows.push_back({{"window", window.index},
+                       {"first_frame", window.first_frame},
+                       {"last_frame", window.last_frame},
+                       {"start_time_s", window.start_time},
+                       {"end_time_s", window.end_time},
+                       {"rounds", window.rounds},
+                       {"iterations", window.iterations},
+                       {"functions", window.functions},
+                       {"marker_rms_m", window.marker_rms_m},
+                       {"seconds", window.seconds}});
+  }
+  report["windows"] = windows;
   report["iterations"] = result.iterations;
   report["termination"] = result.termination;
   report["final_cost"] = result.final_cost;

@@ -59,7 +59,9 @@ Eigen::Vector3d UnwrappedRotationVector(const Eigen::Matrix3d& R, const Eigen::V
   return best;
 }
 
-Eigen::MatrixXd InitialBasePoses(const kinematics::Model& model, const Observations& observations) {
+Eigen::MatrixXd InitialBasePoses(const kinematics::Model& model,
+                                 const Observations& observations,
+                                 const Eigen::Vector3d& first_reference) {
   const int num_markers = static_cast<int>(model.markers().size());
   kinematics::ModelData home(model);
   kinematics::ForwardKinematics(model, Eigen::VectorXd::Zero(model.num_dofs()), &home);
@@ -118,7 +120,7 @@ Eigen::MatrixXd InitialBasePoses(const kinematics::Model& model, const Observati
     const int source = previous < 0 ? next : (next >= frames || k - previous <= next - k ? previous : next);
     poses.row(k) = poses.row(source);
   }
-  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+  Eigen::Vector3d reference = first_reference;
   for (int k = 0; k < frames; ++k) {
     const Eigen::Vector3d r = poses.block<1, 3>(k, 0).transpose();
     const double angle = r.norm();

@@ -14,8 +14,11 @@ namespace wavefit::core {
 /// the joints at zero. Frames where no body qualifies take the pose of the nearest frame that
 /// has one. Rotation vectors are unwrapped to be continuous in time (|r| may exceed pi), so a
 /// spline through them does not jump where the log map would.
+/// The first frame's rotation vector is the equivalent nearest `reference`.
 /// @returns frames x 6 (r, d), or an empty matrix when no frame has a body with 3 markers.
-Eigen::MatrixXd InitialBasePoses(const kinematics::Model& model, const Observations& observations);
+Eigen::MatrixXd InitialBasePoses(const kinematics::Model& model,
+                                 const Observations& observations,
+                                 const Eigen::Vector3d& reference = Eigen::Vector3d::Zero());
 
 /// Rigid transform (R, d) minimising sum |R a_i + d - b_i|^2 (Kabsch / Umeyama without scale).
 void RigidFit(const std::vector<Eigen::Vector3d>& a,

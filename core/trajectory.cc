@@ -76,9 +76,85 @@ Trajectory Trajectory::FromSamples(std::vector<double> times,
   return trajectory;
 }
 
+Trajectory Trajectory::FromWindows(std::vector<Trajectory> windows, std::vector<std::pair<double, double>> blends) {
+  CHECK(!windows.empty());
+  CHECK_EQ(blends.size() + 1, windows.size());
+  for (size_t i = 0; i < windows.size(); ++i) {
+    CHECK(windows[i].kind() != Kind::kWindows) << "window " << i << " is itself windowed";
+    CHECK(windows[i].dof_names() == windows[0].dof_names()) << "window " << i << " has other DOFs";
+  }
+  for (size_t i = 0; i < blends.size(); ++i) {
+    CHECK_LT(blends[i].first, blends[i].second) << "blend " << i;
+    CHECK_GE(blends[i].first, windows[i + 1].start_time() - 1e-9) << "blend " << i;
+    CHECK_LE(blends[i].second, windows[i].start_time() + windows[i].duration() + 1e-9) << "blend " << i;
+    if (i + 1 < blends.size()) CHECK_LE(blends[i].second, blends[i + 1].first) << "blend " << i;
+  }
+  Trajectory trajectory;
+  trajectory.kind_ = Kind::kWindows;
+  trajectory.dof_names_ = windows[0].dof_names();
+  trajectory.start_time_ = windows.front().start_time();
+  trajectory.duration_ = windows.back().start_time() + windows.back().duration() - trajectory.start_time_;
+  trajectory.windows_ = std::move(windows);
+  trajectory.blends_ = std::move(blends);
+  return trajectory;
+}
+
 Eigen::MatrixXd Trajectory::Evaluate(const std::vector<double>& times, int derivative) const {
   CHECK(derivative >= 0 && derivative <= 2) << "derivative " << derivative;
   Eigen::MatrixXd values(times.size(), num_dofs());
+  if (kind_ == Kind::kWindows) {
+    // Each time is either covered by one window alone or lies in one blend span. Times are
+    // gathered per window (alone) and per blend so that each window is evaluated in one call.
+    const int n = static_cast<int>(windows_.size());
+    std::vector<std::vector<int>> alone(n), blended(n - 1);
+    for (size_t i = 0; i < times.size(); ++i) {
+      const double t = std::clamp(times[i], start_time_, start_time_ + duration_);
+      int lo = 0, hi = n - 1;  // k = the number of blends starting at or before t
+      while (lo < hi) {
+        const int mid = (lo + hi) / 2;
+        if (blends_[mid].first <= t) lo = mid + 1;
+        else hi = mid;
+      }
+      const int k = lo;
+      if (k > 0 && t < blends_[k - 1].second) blended[k - 1].push_back(static_cast<int>(i));
+      else alone[k].push_back(static_cast<int>(i));
+    }
+    auto pick = [&](const std::vector<int>& indices) {
+      std::vector<double> picked(indices.size());
+      for (size_t j = 0; j < indices.size(); ++j) picked[j] = times[indices[j]];
+      return picked;
+    };
+    for (int w = 0; w < n; ++w) {
+      if (alone[w].empty()) continue;
+      const Eigen::MatrixXd v = windows_[w].Evaluate(pick(alone[w]), derivative);
+      for (size_t j = 0; j < alone[w].size(); ++j) values.row(alone[w][j]) = v.row(j);
+    }
+    for (int b = 0; b + 1 < n; ++b) {
+      if (blended[b].empty()) continue;
+      const std::vector<double> picked = pick(blended[b]);
+      const auto [t0, t1] = blends_[b];
+      const double length = t1 - t0;
+      // Leibniz: (1 - w) qa + w qb = qa + w (qb - qa); the d-th derivative is
+      // qa^(d) + sum_j C(d, j) w^(j) (qb - qa)^(d - j).
+      Eigen::MatrixXd difference[3];
+      for (int d = 0; d <= derivative; ++d) {
+        difference[d] = windows_[b + 1].Evaluate(picked, d) - windows_[b].Evaluate(picked, d);
+      }
+      const Eigen::MatrixXd base = windows_[b].Evaluate(picked, derivative);
+      for (size_t j = 0; j < picked.size(); ++j) {
+        const double x = std::clamp((picked[j] - t0) / length, 0.0, 1.0);
+        const double w[3] = {x * x * x * (10 + x * (-15 + 6 * x)), 30 * x * x * (1 - x) * (1 - x) / length,
+                             60 * x * (1 - x) * (1 - 2 * x) / (length * length)};
+        const int binomial[3][3] = {{1, 0, 0}, {1, 1, 0}, {1, 2, 1}};
+        Eigen::RowVectorXd row = base.row(j);
+        for (int order = 0; order <= derivative; ++order) {
+          row += binomial[derivative][order] * w[order] * difference[derivative - order].row(j);
+        }
+        values.row(blended[b][j]) = row;
+      }
+    }
+    return values;
+  }
   if (kind_ == Kind::kBasis) {
     std::vector<int> functions;
     std::vector<double> phi;
@@ -114,57 +190,60 @@ Eigen::MatrixXd Trajectory::Evaluate(const std::vector<double>& times, int deriv
   return values;
 }
 
-bool Trajectory::WriteJson(const std::string& path, std::string* error) const {
-  nlohmann::json json;
-  json["format"] = "wavefit-trajectory-1";
-  json["dof_names"] = dof_names_;
-  json["start_time_s"] = start_time_;
-  json["duration_s"] = duration_;
-  json["units"] = "radians, metres, seconds; base_r* is a rotation vector";
-  if (kind_ == Kind::kBasis) {
-    json["representation"] = "multiresolution";
-    json["time_normalisation"] = "s = (t - start_time_s) / duration_s";
-    json["degree"] = basis_->degree();
-    json["coarse_level"] = basis_->coarse_level();
-    json["max_level"] = basis_->max_level();
-    json["wavelet_scaling"] = "2^(coarse_level - level)";
-    nlohmann::json functions = nlohmann::json::array();
-    for (int a = 0; a < basis_->num_active(); ++a) {
-      const auto& id = basis_->active()[a];
-      std::vector<double> row(num_dofs());
-      for (int d = 0; d < num_dofs(); ++d) row[d] = coefficients_(a, d);
-      functions.push_back({{"type", id.is_wavelet ? "wavelet" : "bspline"},
-                           {"level", id.level},
-                           {"index", id.index},
-                           {"coefficients", row}});
+// coefficients.json of each representation; a window of a kWindows file is written and read
+// as a whole single-window object without "format".
+struct TrajectoryJson {
+  static nlohmann::json Write(const Trajectory& t) {
+    nlohmann::json json;
+    json["dof_names"] = t.dof_names_;
+    json["start_time_s"] = t.start_time_;
+    json["duration_s"] = t.duration_;
+    json["units"] = "radians, metres, seconds; base_r* is a rotation vector";
+    if (t.kind_ == Trajectory::Kind::kBasis) {
+      json["representation"] = "multiresolution";
+      json["time_normalisation"] = "s = (t - start_time_s) / duration_s";
+      json["degree"] = t.basis_->degree();
+      json["coarse_level"] = t.basis_->coarse_level();
+      json["max_level"] = t.basis_->max_level();
+      json["wavelet_scaling"] = "2^(coarse_level - level)";
+      nlohmann::json functions = nlohmann::json::array();
+      for (int a = 0; a < t.basis_->num_active(); ++a) {
+        const auto& id = t.basis_->active()[a];
+        std::vector<double> row(t.num_dofs());
+        for (int d = 0; d < t.num_dofs(); ++d) row[d] = t.coefficients_(a, d);
+        functions.push_back({{"type", id.is_wavelet ? "wavelet" : "bspline"},
+                             {"level", id.level},
+                             {"index", id.index},
+                             {"coefficients", row}});
+      }
+      json["functions"] = functions;
+    } else if (t.kind_ == Trajectory::Kind::kSamples) {
+      json["representation"] = "natural_cubic_spline";
+      json["times_s"] = t.times_;
+      nlohmann::json rows = nlohmann::json::array();
+      for (int i = 0; i < t.samples_.rows(); ++i) {
+        std::vector<double> row(t.num_dofs());
+        for (int d = 0; d < t.num_dofs(); ++d) row[d] = t.samples_(i, d);
+        rows.push_back(row);
+      }
+      json["samples"] = rows;
+    } else {
+      json["representation"] = "windows";
+      json["blend"] =
+          "on blends_s[i] = [a, b]: q = (1 - w) q_i + w q_(i+1), w = 10 x^3 - 15 x^4 + 6 x^5, "
+          "x = (t - a) / (b - a); elsewhere the one window covering t";
+      nlohmann::json blends = nlohmann::json::array();
+      for (const auto& [a, b] : t.blends_) blends.push_back({a, b});
+      json["blends_s"] = blends;
+      nlohmann::json windows = nlohmann::json::array();
+      for (const Trajectory& window : t.windows_) windows.push_back(Write(window));
+      json["windows"] = windows;
     }
-    json["functions"] = functions;
-  } else {
-    json["representation"] = "natural_cubic_spline";
-    json["times_s"] = times_;
-    nlohmann::json rows = nlohmann::json::array();
-    for (int i = 0; i < samples_.rows(); ++i) {
-      std::vector<double> row(num_dofs());
-      for (int d = 0; d < num_dofs(); ++d) row[d] = samples_(i, d);
-      rows.push_back(row);
-    }
-    json["samples"] = rows;
+    return json;
   }
-  return io::WriteFileAtomically(path, json.dump(1) + "\n", error);
-}
 
-bool Trajectory::ReadJson(const std::string& path, Trajectory* trajectory, std::string* error) {
-  std::ifstream in(path);
-  if (!in) {
-    *error = path + ": cannot open file";
-    return false;
-  }
-  try {
-    const nlohmann::json json = nlohmann::json::parse(in);
-    if (json.value("format", "") != "wavefit-trajectory-1") {
-      *error = path + ": not a wavefit coefficients file (format field)";
-      return false;
-    }
+  static bool Read(const nlohmann::json& json, const std::string& path, bool nested, Trajectory* trajectory,
+                   std::string* error) {
     auto names = json.at("dof_names").get<std::vector<std::string>>();
     if (json.at("representation") == "multiresolution") {
       const int degree = json.at("degree"), coarse = json.at("coarse_level"), max = json.at("max_level");
@@ -174,7 +253,6 @@ bool Trajectory::ReadJson(const std::string& path, Trajectory* trajectory, std::
       }
       basis::MultiresolutionBasis basis(degree, coarse, max);
       const auto& functions = json.at("functions");
-      std::vector<std::vector<double>> rows;
       for (const auto& f : functions) {
         if (f.at("type") == "wavelet" && !basis.AddWavelet(f.at("level"), f.at("index"))) {
           *error = path + ": invalid or repeated wavelet in the active set";
@@ -201,7 +279,39 @@ bool Trajectory::ReadJson(const std::string& path, Trajectory* trajectory, std::
         *error = path + ": duration_s must be positive";
         return false;
       }
-      *trajectory = FromBasis(basis, coefficients, names, json.at("start_time_s"), duration);
+      *trajectory = Trajectory::FromBasis(basis, coefficients, names, json.at("start_time_s"), duration);
+      return true;
+    }
+    if (json.at("representation") == "windows") {
+      if (nested) {
+        *error = path + ": a window cannot itself be windowed";
+        return false;
+      }
+      std::vector<Trajectory> windows;
+      for (const auto& w : json.at("windows")) {
+        windows.emplace_back();
+        if (!Read(w, path, /*nested=*/true, &windows.back(), error)) return false;
+        if (windows.back().dof_names() != names) {
+          *error = path + ": a window's dof_names differ from the file's";
+          return false;
+        }
+      }
+      std::vector<std::pair<double, double>> blends;
+      for (const auto& b : json.at("blends_s")) blends.push_back({b.at(0).get<double>(), b.at(1).get<double>()});
+      if (windows.empty() || blends.size() + 1 != windows.size()) {
+        *error = path + ": windows need one blend span between each two";
+        return false;
+      }
+      for (size_t i = 0; i < blends.size(); ++i) {
+        const auto& [a, b] = blends[i];
+        const double end = windows[i].start_time() + windows[i].duration();
+        if (!(a < b) || a < windows[i + 1].start_time() - 1e-9 || b > end + 1e-9 ||
+            (i + 1 < blends.size() && b > blends[i + 1].first)) {
+          *error = path + ": blend span " + std::to_string(i) + " is not inside the overlap of its windows";
+          return false;
+        }
+      }
+      *trajectory = Trajectory::FromWindows(std::move(windows), std::move(blends));
       return true;
     }
     auto times = json.at("times_s").get<std::vector<double>>();
@@ -219,8 +329,30 @@ bool Trajectory::ReadJson(const std::string& path, Trajectory* trajectory, std::
       }
       for (size_t d = 0; d < row.size(); ++d) samples(i, d) = row[d];
     }
-    *trajectory = FromSamples(times, samples, names);
+    *trajectory = Trajectory::FromSamples(times, samples, names);
     return true;
+  }
+};
+
+bool Trajectory::WriteJson(const std::string& path, std::string* error) const {
+  nlohmann::json json = TrajectoryJson::Write(*this);
+  json["format"] = "wavefit-trajectory-1";
+  return io::WriteFileAtomically(path, json.dump(1) + "\n", error);
+}
+
+bool Trajectory::ReadJson(const std::string& path, Trajectory* trajectory, std::string* error) {
+  std::ifstream in(path);
+  if (!in) {
+    *error = path + ": cannot open file";
+    return false;
+  }
+  try {
+    const nlohmann::json json = nlohmann::json::parse(in);
+    if (json.value("format", "") != "wavefit-trajectory-1") {
+      *error = path + ": not a wavefit coefficients file (format field)";
+      return false;
+    }
+    return TrajectoryJson::Read(json, path, /*nested=*/false, trajectory, error);
   } catch (const std::exception& e) {
     *error = path + ": invalid JSON: " + e.what();
     return false;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "core/io/atomic_file.h"
@@ -75,6 +77,74 @@ TEST(Trajectory, JsonRoundTripReproducesEvaluation) {
   ASSERT_TRUE(sampled.WriteJson(path, &error)) << error;
   ASSERT_TRUE(Trajectory::ReadJson(path, &read, &error)) << error;
   EXPECT_LT((sampled.Evaluate({0.25, 0.7}, 1) - read.Evaluate({0.25, 0.7}, 1)).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+// Two random basis trajectories over [0, 4] and [3, 7], blended over [3.2, 3.9].
+Trajectory TwoWindows(std::mt19937* rng) {
+  Trajectory a = RandomBasisTrajectory(rng), b = RandomBasisTrajectory(rng);
+  a = Trajectory::FromBasis(*a.basis(), a.coefficients(), a.dof_names(), 0.0, 4.0);
+  b = Trajectory::FromBasis(*b.basis(), b.coefficients(), b.dof_names(), 3.0, 4.0);
+  return Trajectory::FromWindows({a, b}, {{3.2, 3.9}});
+}
+
+TEST(Trajectory, WindowsAreEachWindowOutsideTheBlendAndC2Across) {
+  std::mt19937 rng(11);
+  const Trajectory stitched = TwoWindows(&rng);
+  const Trajectory& a = stitched.windows()[0];
+  const Trajectory& b = stitched.windows()[1];
+  EXPECT_EQ(stitched.kind(), Trajectory::Kind::kWindows);
+  EXPECT_DOUBLE_EQ(stitched.start_time(), 0.0);
+  EXPECT_DOUBLE_EQ(stitched.duration(), 7.0);
+  for (int d = 0; d <= 2; ++d) {
+    const std::vector<double> before = {0.0, 1.3, 3.1, 3.2}, after = {3.9, 5.0, 7.0};
+    EXPECT_LT((stitched.Evaluate(before, d) - a.Evaluate(before, d)).cwiseAbs().maxCoeff(), 1e-12) << d;
+    EXPECT_LT((stitched.Evaluate(after, d) - b.Evaluate(after, d)).cwiseAbs().maxCoeff(), 1e-12) << d;
+  }
+  // At both ends of the blend q, q', q'' have no jump, although the windows themselves differ
+  // there by O(1): a plain switch from one window to the other would jump.
+  const double h = 1e-7;
+  for (double seam : {3.2, 3.9}) {
+    for (int d = 0; d <= 2; ++d) {
+      const Eigen::MatrixXd sides = stitched.Evaluate({seam - h, seam + h}, d);
+      const double windows_differ = (a.Evaluate({seam}, d) - b.Evaluate({seam}, d)).cwiseAbs().maxCoeff();
+      EXPECT_GT(windows_differ, 0.05) << seam << " " << d;
+      EXPECT_LT((sides.row(1) - sides.row(0)).cwiseAbs().maxCoeff(), 1e-4 * windows_differ) << seam << " " << d;
+    }
+  }
+  // Inside the blend, the derivatives are the time derivatives of the blended value.
+  for (double t : {3.3, 3.55, 3.8}) {
+    const Eigen::MatrixXd q = stitched.Evaluate({t - 1e-5, t + 1e-5}, 0);
+    const Eigen::MatrixXd v = stitched.Evaluate({t - 1e-5, t, t + 1e-5}, 1);
+    const Eigen::MatrixXd acc = stitched.Evaluate({t}, 2);
+    for (int d = 0; d < 2; ++d) {
+      EXPECT_NEAR(v(1, d), (q(1, d) - q(0, d)) / 2e-5, 1e-5);
+      EXPECT_NEAR(acc(0, d), (v(2, d) - v(0, d)) / 2e-5, 1e-4);
+    }
+  }
+}
+
+TEST(Trajectory, WindowsJsonRoundTripReproducesEvaluation) {
+  std::mt19937 rng(12);
+  const Trajectory stitched = TwoWindows(&rng);
+  const std::string path = ::testing::TempDir() + "coefficients_windows.json";
+  std::string error;
+  ASSERT_TRUE(stitched.WriteJson(path, &error)) << error;
+  Trajectory read;
+  ASSERT_TRUE(Trajectory::ReadJson(path, &read, &error)) << error;
+  ASSERT_EQ(read.kind(), Trajectory::Kind::kWindows);
+  ASSERT_EQ(read.windows().size(), 2u);
+  const std::vector<double> times = {0.5, 3.25, 3.5, 3.85, 6.0};
+  for (int d = 0; d <= 2; ++d) {
+    EXPECT_LT((stitched.Evaluate(times, d) - read.Evaluate(times, d)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+  // A blend outside the windows' overlap is rejected with the file's name.
+  nlohmann::json json = nlohmann::json::parse(std::ifstream(path));
+  ASSERT_DOUBLE_EQ(json["blends_s"][0][1].get<double>(), 3.9);
+  json["blends_s"][0][1] = 4.5;
+  ASSERT_TRUE(io::WriteFileAtomically(path, json.dump(), &error)) << error;
+  EXPECT_FALSE(Trajectory::ReadJson(path, &read, &error));
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  EXPECT_NE(error.find("blend"), std::string::npos) << error;
 }
 
 TEST(Trajectory, ReadJsonRejectsBadFilesWithTheirName) {

@@ -66,6 +66,46 @@ TEST(FitCommand, EveryMethodAndPresetRuns) {
   }
 }
 
+// A 4 s clip at 30 Hz in 2 s windows with 0.5 s overlap: ceil(3.5 / 1.5) = 3 windows.
+TEST(FitCommand, LongClipIsFittedInWindowsIntoOneTrajectory) {
+  const std::string dir = ::testing::TempDir() + "fit_command_windows";
+  const auto synth = RunWavefit("synth " + kModel + " --duration=4 --synth_rate=30 --noise_mm=0.5 --out=" + dir);
+  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  const std::string out = dir + "/fit";
+  const auto result = RunWavefit("fit --markers=" + dir + "/markers.trc " + kModel + " --out=" + out +
+                                 " --window_seconds=2 --window_overlap_seconds=0.5");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  for (int i = 1; i <= 3; ++i) {
+    EXPECT_NE(result.output.find("window " + std::to_string(i) + "/3: "), std::string::npos) << result.output;
+  }
+  EXPECT_EQ(result.output.find("round 0:"), std::string::npos) << "one progress line per window, not per round";
+  std::ifstream report_file(out + "/report.json");
+  const auto report = nlohmann::json::parse(report_file);
+  EXPECT_EQ(report["frames"], 121);
+  EXPECT_EQ(report["per_frame_error_m"].size(), 121u);
+  EXPECT_LT(report["marker_rms_m"].get<double>(), 0.002);
+  ASSERT_EQ(report["windows"].size(), 3u);
+  EXPECT_EQ(report["windows"][0]["first_frame"], 0);
+  EXPECT_EQ(report["windows"][2]["last_frame"], 120);
+  for (const auto& window : report["windows"]) {
+    EXPECT_GE(window["rounds"].get<int>(), 1);
+    EXPECT_LT(window["marker_rms_m"].get<double>(), 0.002);
+  }
+  std::ifstream coefficients_file(out + "/coefficients.json");
+  const auto coefficients = nlohmann::json::parse(coefficients_file);
+  EXPECT_EQ(coefficients["representation"], "windows");
+  EXPECT_EQ(coefficients["windows"].size(), 3u);
+  EXPECT_EQ(coefficients["blends_s"].size(), 2u);
+
+  // --window_seconds=0: the same clip as one window.
+  const auto single = RunWavefit("fit --markers=" + dir + "/markers.trc " + kModel + " --out=" + out +
+                                 " --window_seconds=0 --max_rounds=1");
+  ASSERT_EQ(single.exit_code, 0) << single.output;
+  EXPECT_EQ(single.output.find("window 1/"), std::string::npos) << single.output;
+  std::ifstream single_file(out + "/coefficients.json");
+  EXPECT_EQ(nlohmann::json::parse(single_file)["representation"], "multiresolution");
+}
+
 TEST(FitCommand, BadInputIsOneLineErrorWithoutOutput) {
   const std::string out = ::testing::TempDir() + "fit_bad";
   const std::string bad_trc = ::testing::TempDir() + "bad.trc";
@@ -90,6 +130,10 @@ TEST(FitCommand, BadInputIsOneLineErrorWithoutOutput) {
       {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --linear_solver=qr", "--linear_solver"},
       {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --smooth_order=5", "smooth_order"},
       {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --start=5", ""},
+      {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --window_seconds=-1", "--window_seconds"},
+      {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --window_seconds=4 --window_overlap_seconds=2",
+       "--window_overlap_seconds"},
+      {"fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --window_overlap_seconds=0", "--window_overlap_seconds"},
       {"fit --markers=" + SyntheticClip() + " --model=/nonexistent.urdf --markerset=x.csv --out=" + out, "/nonexistent.urdf"},
   };
   for (const Case& c : cases) {

@@ -14,6 +14,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
+#include "core/windowed_fit.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/scaling.h"
 #include "kinematics/urdf_loader.h"
@@ -49,6 +50,8 @@ DEFINE_string(block_layout, "chain", "Ceres parameter blocks: chain (per basis f
 DEFINE_string(dump_jacobian, "", "Write Ceres' Jacobian at the batch solution to FILE as 'row col value' lines (paper Fig. 3-4).");
 DEFINE_string(limit_mapping, "none", "none | scale: after the fit, scale and translate each joint trajectory whose range exceeds its URDF limits into them (the paper's §4), in the written trajectory files and the export.");
 DEFINE_string(export, "", "Also write DIR/unitree.csv: unitree_csv (rows at --rate: root xyz, root quaternion xyzw, joint positions in URDF order; no header).");
+DEFINE_double(window_seconds, 15, "Clips longer than this are fitted in overlapping windows of at most this length, s, stitched C^2 (bounded memory, flat time per frame); 0: one window.");
+DEFINE_double(window_overlap_seconds, 1.5, "Overlap of neighbouring windows, s, over which they are blended; > 0 and < --window_seconds / 2.");
 DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
 
 namespace wavefit::tools {
@@ -165,6 +168,12 @@ bool OptionsFromFlags(core::FitOptions* options, std::string* error) {
   return options->IsValid(error);
 }
 
+bool WindowOptionsFromFlags(core::WindowOptions* options, std::string* error) {
+  options->window_seconds = FLAGS_window_seconds;
+  options->overlap_seconds = FLAGS_window_overlap_seconds;
+  return options->IsValid(error);
+}
+
 int RunFit(const std::vector<std::string>& args) {
   const std::string kName = "fit";
   if (!args.empty()) return Fail(kName, "unexpected argument '" + args[0] + "'");
@@ -173,6 +182,8 @@ int RunFit(const std::vector<std::string>& args) {
   std::string error;
   core::FitOptions options;
   if (!OptionsFromFlags(&options, &error)) return Fail(kName, error);
+  core::WindowOptions window_options;
+  if (!WindowOptionsFromFlags(&window_options, &error)) return Fail(kName, error);
   core::LimitMapping limit_mapping = core::LimitMapping::kNone;
   if (!core::ParseLimitMapping(FLAGS_limit_mapping, &limit_mapping)) {
     return Fail(kName, "--limit_mapping must be none or scale, got '" + FLAGS_limit_mapping + "'");
@@ -209,8 +220,18 @@ int RunFit(const std::vector<std::string>& args) {
   }
   core::Observations observations;
   if (!core::MakeObservations(model, data, match, &observations, &error)) return Fail(kName, error);
+  data = io::MarkerData();  // the observations hold everything the fit needs, more compactly
 
-  options.on_round = [](const core::RoundSummary& round) {
+  const bool windowed =
+      options.method != core::Method::kSequential && core::PlanWindows(observations, window_options).size() > 1;
+  // A long clip reports one line per window; a short one a line per round.
+  window_options.on_window = [](const core::WindowSummary& window, int num_windows, double seconds_left) {
+    std::fprintf(stderr,
+                 "window %d/%d: %.2f-%.2f s, %d rounds, %d functions, marker RMS %.2f mm, %.1f s, about %.0f s left\n",
+                 window.index + 1, num_windows, window.start_time, window.end_time, window.rounds, window.functions,
+                 window.marker_rms_m * 1e3, window.seconds, seconds_left);
+  };
+  if (!windowed) options.on_round = [](const core::RoundSummary& round) {
     std::string levels;
     for (int count : round.functions_per_level) levels += (levels.empty() ? "" : "+") + std::to_string(count);
     std::fprintf(stderr,
@@ -219,7 +240,7 @@ int RunFit(const std::vector<std::string>& args) {
                  round.marker_rms_m * 1e3, round.iterations, round.seconds);
   };
   core::FitResult result;
-  if (!core::FitTrajectory(model, observations, options, &result, &error)) {
+  if (!core::FitTrajectoryWindowed(model, observations, options, window_options, &result, &error)) {
     return Fail(kName, FLAGS_markers + ": " + error);
   }
   core::FitOutputOptions output;
@@ -238,8 +259,10 @@ int RunFit(const std::vector<std::string>& args) {
       !io::WriteFileAtomically(FLAGS_dump_jacobian, result.jacobian, &error)) {
     return Fail(kName, error);
   }
-  std::printf("%s: %d frames, %d observations, marker RMS %.2f mm, max %.1f mm, %d Ceres iterations, %.2f s -> %s/\n",
-              core::MethodName(options.method).c_str(), observations.num_frames(), errors.observations,
+  std::printf("%s: %d frames%s, %d observations, marker RMS %.2f mm, max %.1f mm, %d Ceres iterations, %.2f s -> %s/\n",
+              core::MethodName(options.method).c_str(), observations.num_frames(),
+              result.windows.empty() ? "" : (" in " + std::to_string(result.windows.size()) + " windows").c_str(),
+              errors.observations,
               errors.marker_rms_m * 1e3, errors.max_error_m * 1e3, result.iterations, result.total_seconds,
               FLAGS_out.c_str());
   return 0;

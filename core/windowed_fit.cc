@@ -1,0 +1,158 @@
+#include "core/windowed_fit.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+namespace wavefit::core {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string Seconds(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.3g", value);
+  return text;
+}
+
+}  // namespace
+
+bool WindowOptions::IsValid(std::string* error) const {
+  if (!(window_seconds >= 0) || !std::isfinite(window_seconds)) {
+    *error = "--window_seconds must be >= 0 (0: one window), got " + Seconds(window_seconds);
+    return false;
+  }
+  if (window_seconds == 0) return true;
+  if (window_seconds < 1) {
+    *error = "--window_seconds must be 0 or at least 1 s, got " + Seconds(window_seconds);
+    return false;
+  }
+  if (!(overlap_seconds > 0) || !(overlap_seconds < window_seconds / 2)) {
+    *error = "--window_overlap_seconds must be > 0 and < --window_seconds / 2 = " + Seconds(window_seconds / 2) +
+             ", got " + Seconds(overlap_seconds);
+    return false;
+  }
+  return true;
+}
+
+std::vector<std::pair<int, int>> PlanWindows(const Observations& observations, const WindowOptions& options) {
+  const int frames = observations.num_frames();
+  const double length = observations.duration();
+  const double window = options.window_seconds, overlap = options.overlap_seconds;
+  if (!(window > 0) || length <= window) return {{0, frames - 1}};
+  // Equal windows no longer than `window`: each later one starts `step` after the last.
+  const int n = static_cast<int>(std::ceil((length - overlap) / (window - overlap) - 1e-9));
+  const double step = (length - overlap) / n;
+  const std::vector<double>& times = observations.times;
+  std::vector<std::pair<int, int>> plan;
+  for (int i = 0; i < n; ++i) {
+    const double a = observations.start_time() + i * step, b = a + step + overlap;
+    int first = static_cast<int>(std::lower_bound(times.begin(), times.end(), a - 1e-9) - times.begin());
+    int last = static_cast<int>(std::upper_bound(times.begin(), times.end(), b + 1e-9) - times.begin()) - 1;
+    if (i == 0) first = 0;
+    if (i == n - 1) last = frames - 1;
+    plan.push_back({first, std::clamp(last, first, frames - 1)});
+  }
+  return plan;
+}
+
+Observations SliceObservations(const Observations& observations, int first, int last) {
+  Observations slice;
+  slice.rate = observations.rate;
+  slice.num_model_markers = observations.num_model_markers;
+  slice.times.assign(observations.times.begin() + first, observations.times.begin() + last + 1);
+  const int begin = observations.frame_begin[first], end = observations.frame_begin[last + 1];
+  slice.list.assign(observations.list.begin() + begin, observations.list.begin() + end);
+  for (Observation& o : slice.list) o.frame -= first;
+  slice.frame_begin.reserve(last - first + 2);
+  for (int k = first; k <= last + 1; ++k) slice.frame_begin.push_back(observations.frame_begin[k] - begin);
+  return slice;
+}
+
+bool FitTrajectoryWindowed(const kinematics::Model& model,
+                           const Observations& observations,
+                           const FitOptions& options,
+                           const WindowOptions& window_options,
+                           FitResult* result,
+                           std::string* error) {
+  const auto start = Clock::now();
+  *result = FitResult();
+  if (!options.IsValid(error) || !window_options.IsValid(error)) return false;
+  const std::vector<std::pair<int, int>> plan = PlanWindows(observations, window_options);
+  // The sequential baseline solves frame by frame already: its memory does not grow with a
+  // window's length.
+  if (plan.size() == 1 || options.method == Method::kSequential) {
+    return FitTrajectory(model, observations, options, result, error);
+  }
+  if (!options.dump_jacobian.empty()) {
+    *error = "--dump_jacobian needs a single window (--window_seconds=0)";
+    return false;
+  }
+  const int n = static_cast<int>(plan.size());
+  const std::vector<double>& times = observations.times;
+  for (int i = 0; i + 1 < n; ++i) {
+    if (plan[i].second - plan[i + 1].first < 1) {
+      *error = "the window overlap of " + Seconds(window_options.overlap_seconds) + " s holds fewer than 2 frames at " +
+               Seconds(observations.rate) + " Hz";
+      return false;
+    }
+  }
+  FitOptions window = options;
+  if (!(window.tolerance_mm > 0)) window.tolerance_mm = DefaultToleranceM(observations) * 1e3;
+  std::vector<Trajectory> trajectories;
+  std::vector<std::pair<double, double>> blends;
+  for (int i = 0; i < n; ++i) {
+    const auto window_start = Clock::now();
+    const auto [first, last] = plan[i];
+    FitResult part;
+    {
+      const Observations slice = SliceObservations(observations, first, last);
+      if (!FitTrajectory(model, slice, window, &part, error)) {
+        *error = "window " + std::to_string(i + 1) + "/" + std::to_string(n) + " (" + Seconds(times[first]) + "-" +
+                 Seconds(times[last]) + " s): " + *error;
+        return false;
+      }
+    }
+    if (i + 1 < n) {
+      const double seam_start = times[plan[i + 1].first];
+      blends.push_back({seam_start, times[last]});
+      // The next window starts on the same branch of the rotation vector as this one.
+      window.base_rotation_reference = part.trajectory.Evaluate({seam_start}, 0).row(0).head<3>().transpose();
+    }
+    WindowSummary summary;
+    summary.index = i;
+    summary.first_frame = first;
+    summary.last_frame = last;
+    summary.start_time = times[first];
+    summary.end_time = times[last];
+    summary.rounds = static_cast<int>(part.rounds.size());
+    summary.iterations = part.iterations;
+    summary.functions = part.rounds.empty() ? 0 : part.rounds.back().num_functions;
+    summary.marker_rms_m = part.rounds.empty() ? 0 : part.rounds.back().marker_rms_m;
+    summary.seconds = SecondsSince(window_start);
+    result->iterations += part.iterations;
+    result->solver_seconds += part.solver_seconds;
+    result->termination = part.termination;
+    result->final_cost += part.final_cost;
+    for (RoundSummary& round : part.rounds) result->rounds.push_back(std::move(round));
+    result->windows.push_back(summary);
+    trajectories.push_back(std::move(part.trajectory));
+    if (window_options.on_window) {
+      const double per_frame = SecondsSince(start) / (last + 1);
+      window_options.on_window(summary, n, per_frame * (observations.num_frames() - 1 - last));
+    }
+  }
+  result->trajectory = Trajectory::FromWindows(std::move(trajectories), std::move(blends));
+  result->tolerance_m = window.tolerance_mm * 1e-3;
+  result->total_seconds = SecondsSince(start);
+  return true;
+}
+
+}  // namespace wavefit::core

@@ -1,0 +1,209 @@
+#include "core/windowed_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/synth.h"
+#include "kinematics/marker_set.h"
+#include "kinematics/urdf_loader.h"
+#include "tests/core/fit_test_support.h"
+#include "tests/test_paths.h"
+
+namespace wavefit::core {
+namespace {
+
+using testing::DefaultTerms;
+using testing::ObservationsOf;
+using testing::SourcePath;
+
+kinematics::Model Performer() {
+  kinematics::Model model;
+  std::string error;
+  EXPECT_TRUE(kinematics::LoadUrdf(SourcePath("configs/models/performer.urdf"), &model, &error)) << error;
+  EXPECT_TRUE(kinematics::LoadMarkerSet(SourcePath("configs/markersets/performer_cmu41.csv"), &model, &error))
+      << error;
+  return model;
+}
+
+// Frames at `rate` over `seconds`, each with observations of markers 0 and 1.
+Observations Uniform(double seconds, double rate) {
+  Observations observations;
+  observations.rate = rate;
+  observations.num_model_markers = 2;
+  const int frames = static_cast<int>(std::floor(seconds * rate + 1e-9)) + 1;
+  for (int k = 0; k < frames; ++k) {
+    observations.times.push_back(0.25 + k / rate);
+    observations.frame_begin.push_back(static_cast<int>(observations.list.size()));
+    for (int j = 0; j < 2; ++j) observations.list.push_back({k, j, Eigen::Vector3d(k, j, 0)});
+  }
+  observations.frame_begin.push_back(static_cast<int>(observations.list.size()));
+  return observations;
+}
+
+TEST(WindowOptions, RejectsNegativeTinyAndOverlongOverlaps) {
+  std::string error;
+  WindowOptions options;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+  for (const auto& [window, overlap] : std::vector<std::pair<double, double>>{
+           {-1, 1}, {0.5, 0.1}, {10, 5}, {10, 7}, {10, 0}, {10, -1}, {std::nan(""), 1}, {10, std::nan("")}}) {
+    options.window_seconds = window;
+    options.overlap_seconds = overlap;
+    error.clear();
+    EXPECT_FALSE(options.IsValid(&error)) << window << " " << overlap;
+    EXPECT_NE(error.find("--window"), std::string::npos) << error;
+  }
+  options.window_seconds = 0;  // one window: the overlap does not matter
+  options.overlap_seconds = 100;
+  EXPECT_TRUE(options.IsValid(&error)) << error;
+}
+
+TEST(PlanWindows, EqualOverlappingWindowsCoverTheClip) {
+  const Observations observations = Uniform(12, 30);
+  WindowOptions options;
+  options.window_seconds = 5;
+  options.overlap_seconds = 1;
+  const auto plan = PlanWindows(observations, options);
+  ASSERT_EQ(plan.size(), 3u);  // ceil((12 - 1) / (5 - 1))
+  EXPECT_EQ(plan.front().first, 0);
+  EXPECT_EQ(plan.back().second, observations.num_frames() - 1);
+  const auto& t = observations.times;
+  for (size_t i = 0; i < plan.size(); ++i) {
+    EXPECT_LE(t[plan[i].second] - t[plan[i].first], 5.0 + 1e-9) << i;
+    EXPECT_NEAR(t[plan[i].second] - t[plan[i].first], 11.0 / 3 + 1, 1.0 / 30 + 1e-9) << i;
+    if (i + 1 < plan.size()) {
+      EXPECT_NEAR(t[plan[i].second] - t[plan[i + 1].first], 1.0, 1.0 / 30 + 1e-9) << i;
+      // Seams do not overlap each other.
+      if (i + 2 < plan.size()) {
+        EXPECT_LT(plan[i].second, plan[i + 2].first);
+      }
+    }
+  }
+  options.window_seconds = 12;  // as long as the clip: one window
+  EXPECT_EQ(PlanWindows(observations, options).size(), 1u);
+  options.window_seconds = 0;
+  EXPECT_EQ(PlanWindows(observations, options).size(), 1u);
+}
+
+TEST(SliceObservations, RenumbersFramesAndKeepsTheirObservations) {
+  const Observations observations = Uniform(2, 10);
+  const Observations slice = SliceObservations(observations, 5, 12);
+  ASSERT_EQ(slice.num_frames(), 8);
+  EXPECT_DOUBLE_EQ(slice.start_time(), observations.times[5]);
+  EXPECT_EQ(slice.frame_begin.front(), 0);
+  EXPECT_EQ(slice.frame_begin.back(), static_cast<int>(slice.list.size()));
+  ASSERT_EQ(slice.list.size(), 16u);
+  for (int k = 0; k < slice.num_frames(); ++k) {
+    for (int i = slice.frame_begin[k]; i < slice.frame_begin[k + 1]; ++i) {
+      EXPECT_EQ(slice.list[i].frame, k);
+      EXPECT_DOUBLE_EQ(slice.list[i].y_W.x(), k + 5);  // the original frame's measurement
+    }
+  }
+}
+
+// Largest and RMS |difference| over the angle DOFs (base rotation vector and joints), degrees.
+struct AngleDifference {
+  double max_deg = 0, rms_deg = 0;
+};
+AngleDifference AngleDifferenceDeg(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, const std::vector<int>& rows) {
+  AngleDifference difference;
+  int count = 0;
+  for (int row : rows) {
+    for (int dof = 0; dof < a.cols(); ++dof) {
+      if (dof >= 3 && dof < 6) continue;  // base translation, metres
+      const double deg = std::abs(a(row, dof) - b(row, dof)) * 180 / M_PI;
+      difference.max_deg = std::max(difference.max_deg, deg);
+      difference.rms_deg += deg * deg;
+      ++count;
+    }
+  }
+  difference.rms_deg = count > 0 ? std::sqrt(difference.rms_deg / count) : 0;
+  return difference;
+}
+
+// A 6 s clip at 15 Hz in 2.6 s windows with 0.8 s overlap (3 windows of 2.53 s, 2 seams),
+// fitted windowed and as one window with the same options (and the default plug-ins). The clip
+// is noiseless and complete and the tolerance tight, so that both fits are accurate and their
+// difference is the windowing's. (With the default tolerance, 0.05 mm on noiseless data, the
+// adaptive loop stopped each 3.3 s window of an 8 s clip at 40-90 um of marker RMS, the one
+// window at 18 um, and the two differed by up to 0.5 deg in weakly observed shoulder rotation.)
+constexpr double kClipSeconds = 6, kRateHz = 15, kWindowSeconds = 2.6, kOverlapSeconds = 0.8;
+
+TEST(FitTrajectoryWindowed, AgreesWithOneWindowAndHasNoJumpsAtSeams) {
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = kClipSeconds;
+  synth.rate_hz = kRateHz;
+  synth.seed = 21;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  FitOptions options;
+  options.terms = DefaultTerms();
+  options.lambda = 1e-14;
+  options.tolerance_mm = 0.02;
+  options.coefficient_threshold = 1e-4;
+  WindowOptions windows;
+  windows.window_seconds = kWindowSeconds;
+  windows.overlap_seconds = kOverlapSeconds;
+  int reported = 0;
+  windows.on_window = [&reported](const WindowSummary& window, int n, double seconds_left) {
+    EXPECT_EQ(window.index, reported++);
+    EXPECT_EQ(n, 3) << "windows";
+    EXPECT_GE(seconds_left, 0);
+  };
+  FitResult windowed, single;
+  ASSERT_TRUE(FitTrajectoryWindowed(model, observations, options, windows, &windowed, &error)) << error;
+  ASSERT_TRUE(FitTrajectory(model, observations, options, &single, &error)) << error;
+  ASSERT_EQ(windowed.trajectory.kind(), Trajectory::Kind::kWindows);
+  ASSERT_EQ(windowed.windows.size(), 3u);
+  EXPECT_EQ(reported, 3);
+  EXPECT_NEAR(windowed.tolerance_m, single.tolerance_m, 1e-12) << "one tolerance for every window";
+
+  const auto& blends = windowed.trajectory.blends();
+  ASSERT_EQ(blends.size(), 2u);
+  std::vector<int> at_seams, away;
+  for (int k = 0; k < observations.num_frames(); ++k) {
+    const double t = observations.times[k];
+    const bool in_seam = std::any_of(blends.begin(), blends.end(),
+                                     [t](const auto& b) { return t >= b.first && t <= b.second; });
+    (in_seam ? at_seams : away).push_back(k);
+  }
+  const Eigen::MatrixXd q_windowed = windowed.trajectory.Evaluate(observations.times, 0);
+  const Eigen::MatrixXd q_single = single.trajectory.Evaluate(observations.times, 0);
+  const AngleDifference away_deg = AngleDifferenceDeg(q_windowed, q_single, away);
+  const AngleDifference seam_deg = AngleDifferenceDeg(q_windowed, q_single, at_seams);
+  const AngleDifference single_truth = AngleDifferenceDeg(q_single, capture.truth, away);
+  const AngleDifference windowed_truth = AngleDifferenceDeg(q_windowed, capture.truth, away);
+  std::printf("windowed vs one window: away from seams max %.3f rms %.3f deg, at seams max %.3f rms %.3f deg; "
+              "vs truth: one window max %.3f rms %.3f, windowed max %.3f rms %.3f deg\n",
+              away_deg.max_deg, away_deg.rms_deg, seam_deg.max_deg, seam_deg.rms_deg, single_truth.max_deg,
+              single_truth.rms_deg, windowed_truth.max_deg, windowed_truth.rms_deg);
+  EXPECT_LT(away_deg.max_deg, 0.1);
+  EXPECT_LT(seam_deg.max_deg, 0.3);
+
+  // No jump in q' or q'' at either end of each blend, though the windows themselves differ there.
+  const double h = 1e-7;
+  for (size_t w = 0; w < blends.size(); ++w) {
+    for (double seam : {blends[w].first, blends[w].second}) {
+      for (int d = 1; d <= 2; ++d) {
+        const Eigen::MatrixXd sides = windowed.trajectory.Evaluate({seam - h, seam + h}, d);
+        const double jump = (sides.row(1) - sides.row(0)).cwiseAbs().maxCoeff();
+        const double switch_jump = (windowed.trajectory.windows()[w + 1].Evaluate({seam}, d) -
+                                    windowed.trajectory.windows()[w].Evaluate({seam}, d))
+                                       .cwiseAbs()
+                                       .maxCoeff();
+        std::printf("seam %.3f s, derivative %d: jump %.2e, a plain switch would jump %.2e\n", seam, d, jump,
+                    switch_jump);
+        EXPECT_LT(jump, d == 1 ? 1e-4 : 1e-3) << seam << " " << d;
+        EXPECT_GT(switch_jump, 10 * jump) << "the check would not see a switch at " << seam;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace wavefit::core
