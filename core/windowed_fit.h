@@ -24,9 +24,9 @@ namespace wavefit::core {
 
 struct WindowOptions {
   /// Window length, s; clips no longer than this (and any clip when 0) are fitted as one window.
-  double window_seconds = 15;
+  double window_seconds = 10;
   /// Overlap of neighbouring windows, s: the blend span of each seam. 0 < overlap < window / 2.
-  double overlap_seconds = 1.5;
+  double overlap_seconds = 1;
   /// Called after each window is solved, with the number of windows and an estimate of the
   /// seconds left (from the time per frame so far).
   std::function<void(const WindowSummary&, int num_windows, double seconds_left)> on_window;
