@@ -123,19 +123,24 @@ AngleDifference AngleDifferenceDeg(const Eigen::MatrixXd& a, const Eigen::Matrix
   return difference;
 }
 
-// A 6 s clip at 15 Hz in 2.6 s windows with 0.8 s overlap (3 windows of 2.53 s, 2 seams),
-// fitted windowed and as one window with the same options (and the default plug-ins). The clip
-// is noiseless and complete and the tolerance tight, so that both fits are accurate and their
-// difference is the windowing's. (With the default tolerance, 0.05 mm on noiseless data, the
-// adaptive loop stopped each 3.3 s window of an 8 s clip at 40-90 um of marker RMS, the one
-// window at 18 um, and the two differed by up to 0.5 deg in weakly observed shoulder rotation.)
-constexpr double kClipSeconds = 6, kRateHz = 15, kWindowSeconds = 2.6, kOverlapSeconds = 0.8;
+struct Comparison {
+  double clip_seconds = 6, rate_hz = 15, window_seconds = 2.6, overlap_seconds = 0.8;
+  int windows = 3;
+  int single_max_level = 8;  ///< Of the one-window fit (longer clips need more levels).
+};
 
-TEST(FitTrajectoryWindowed, AgreesWithOneWindowAndHasNoJumpsAtSeams) {
+// Fits a noiseless, complete synthetic clip windowed and as one window with the same options
+// (and the default plug-ins) and checks that they agree, and that the windowed trajectory's
+// velocity and acceleration do not jump at the ends of each blend. The tolerance is tight so
+// that both fits are accurate and their difference is the windowing's. (With the default
+// tolerance, 0.05 mm on noiseless data, the adaptive loop stopped each 3.3 s window of an 8 s
+// clip at 40-90 um of marker RMS, the one window at 18 um, and the two differed by up to
+// 0.5 deg in weakly observed shoulder rotation.)
+void CompareWindowedWithOneWindow(const Comparison& c) {
   const kinematics::Model model = Performer();
   SynthOptions synth;
-  synth.duration_s = kClipSeconds;
-  synth.rate_hz = kRateHz;
+  synth.duration_s = c.clip_seconds;
+  synth.rate_hz = c.rate_hz;
   synth.seed = 21;
   SynthCapture capture;
   std::string error;
@@ -147,24 +152,26 @@ TEST(FitTrajectoryWindowed, AgreesWithOneWindowAndHasNoJumpsAtSeams) {
   options.tolerance_mm = 0.02;
   options.coefficient_threshold = 1e-4;
   WindowOptions windows;
-  windows.window_seconds = kWindowSeconds;
-  windows.overlap_seconds = kOverlapSeconds;
+  windows.window_seconds = c.window_seconds;
+  windows.overlap_seconds = c.overlap_seconds;
   int reported = 0;
-  windows.on_window = [&reported](const WindowSummary& window, int n, double seconds_left) {
+  windows.on_window = [&reported, &c](const WindowSummary& window, int n, double seconds_left) {
     EXPECT_EQ(window.index, reported++);
-    EXPECT_EQ(n, 3) << "windows";
+    EXPECT_EQ(n, c.windows) << "windows";
     EXPECT_GE(seconds_left, 0);
   };
   FitResult windowed, single;
   ASSERT_TRUE(FitTrajectoryWindowed(model, observations, options, windows, &windowed, &error)) << error;
-  ASSERT_TRUE(FitTrajectory(model, observations, options, &single, &error)) << error;
+  FitOptions one = options;
+  one.max_level = c.single_max_level;
+  ASSERT_TRUE(FitTrajectory(model, observations, one, &single, &error)) << error;
   ASSERT_EQ(windowed.trajectory.kind(), Trajectory::Kind::kWindows);
-  ASSERT_EQ(windowed.windows.size(), 3u);
-  EXPECT_EQ(reported, 3);
+  ASSERT_EQ(windowed.windows.size(), static_cast<size_t>(c.windows));
+  EXPECT_EQ(reported, c.windows);
   EXPECT_NEAR(windowed.tolerance_m, single.tolerance_m, 1e-12) << "one tolerance for every window";
 
   const auto& blends = windowed.trajectory.blends();
-  ASSERT_EQ(blends.size(), 2u);
+  ASSERT_EQ(blends.size(), static_cast<size_t>(c.windows - 1));
   std::vector<int> at_seams, away;
   for (int k = 0; k < observations.num_frames(); ++k) {
     const double t = observations.times[k];
@@ -187,6 +194,7 @@ TEST(FitTrajectoryWindowed, AgreesWithOneWindowAndHasNoJumpsAtSeams) {
 
   // No jump in q' or q'' at either end of each blend, though the windows themselves differ there.
   const double h = 1e-7;
+  double worst_jump[3] = {0, 0, 0}, worst_switch[3] = {0, 0, 0};
   for (size_t w = 0; w < blends.size(); ++w) {
     for (double seam : {blends[w].first, blends[w].second}) {
       for (int d = 1; d <= 2; ++d) {
@@ -196,13 +204,33 @@ TEST(FitTrajectoryWindowed, AgreesWithOneWindowAndHasNoJumpsAtSeams) {
                                     windowed.trajectory.windows()[w].Evaluate({seam}, d))
                                        .cwiseAbs()
                                        .maxCoeff();
-        std::printf("seam %.3f s, derivative %d: jump %.2e, a plain switch would jump %.2e\n", seam, d, jump,
-                    switch_jump);
+        worst_jump[d] = std::max(worst_jump[d], jump);
+        worst_switch[d] = std::max(worst_switch[d], switch_jump);
         EXPECT_LT(jump, d == 1 ? 1e-4 : 1e-3) << seam << " " << d;
         EXPECT_GT(switch_jump, 10 * jump) << "the check would not see a switch at " << seam;
       }
     }
   }
+  std::printf("largest jump across a blend end (h = 1e-7 s): velocity %.2e rad/s (a plain switch: %.2e), "
+              "acceleration %.2e rad/s^2 (a plain switch: %.2e)\n",
+              worst_jump[1], worst_switch[1], worst_jump[2], worst_switch[2]);
+}
+
+// 6 s at 15 Hz in 2.6 s windows with 0.8 s overlap: 3 windows of 2.53 s, 2 seams (~15 s).
+TEST(FitTrajectoryWindowed, AgreesWithOneWindowAndHasNoJumpsAtSeams) { CompareWindowedWithOneWindow({}); }
+
+// The evidence: 60 s at 30 Hz in the default 10 s windows with 1 s overlap (7 windows
+// of 9.43 s); the one window gets 3 more levels (its finest wavelets as fine as the windows').
+// Minutes in Release: run with --gtest_also_run_disabled_tests.
+TEST(FitTrajectoryWindowed, DISABLED_SixtySecondClipAgreesWithOneWindow) {
+  Comparison c;
+  c.clip_seconds = 60;
+  c.rate_hz = 30;
+  c.window_seconds = WindowOptions().window_seconds;
+  c.overlap_seconds = WindowOptions().overlap_seconds;
+  c.windows = 7;
+  c.single_max_level = 11;
+  CompareWindowedWithOneWindow(c);
 }
 
 }  // namespace
