@@ -231,14 +231,16 @@ int RunFit(const std::vector<std::string>& args) {
                  window.index + 1, num_windows, window.start_time, window.end_time, window.rounds, window.functions,
                  window.marker_rms_m * 1e3, window.seconds, seconds_left);
   };
-  if (!windowed) options.on_round = [](const core::RoundSummary& round) {
-    std::string levels;
-    for (int count : round.functions_per_level) levels += (levels.empty() ? "" : "+") + std::to_string(count);
-    std::fprintf(stderr,
-                 "round %d: functions %d (%s), +%d -%d, cost %.6g, marker RMS %.2f mm, %d iterations, %.2f s\n",
-                 round.round, round.num_functions, levels.c_str(), round.added, round.removed, round.cost,
-                 round.marker_rms_m * 1e3, round.iterations, round.seconds);
-  };
+  if (!windowed) {
+    options.on_round = [](const core::RoundSummary& round) {
+      std::string levels;
+      for (int count : round.functions_per_level) levels += (levels.empty() ? "" : "+") + std::to_string(count);
+      std::fprintf(stderr,
+                   "round %d: functions %d (%s), +%d -%d, cost %.6g, marker RMS %.2f mm, %d iterations, %.2f s\n",
+                   round.round, round.num_functions, levels.c_str(), round.added, round.removed, round.cost,
+                   round.marker_rms_m * 1e3, round.iterations, round.seconds);
+    };
+  }
   core::FitResult result;
   if (!core::FitTrajectoryWindowed(model, observations, options, window_options, &result, &error)) {
     return Fail(kName, FLAGS_markers + ": " + error);
