@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Long-clip benchmark (issue 9): synthesises captures of the shipped performer (38 DOF, CMU 41
 # markers) at 120 Hz, fits each with `wavefit fit` under /usr/bin/time -v and prints one table
-# row per clip: frames, wall seconds, frames per second, peak RSS and peak RSS per frame.
+# row per clip: frames, wall seconds, frames per wall second, CPU seconds (user + system; less
+# sensitive than wall time to other jobs on the machine), frames per CPU second, peak RSS and
+# peak RSS per frame.
 #
 #   tools/bench_long.sh [DURATION_S ...]        default: 5 60 600
 #   BENCH_FLAGS="--window_seconds=0" tools/bench_long.sh 60   (extra fit flags, e.g. one window)
@@ -20,8 +22,8 @@ model=(--model=configs/models/performer.urdf --markerset=configs/markersets/perf
 durations=("$@")
 [ ${#durations[@]} -gt 0 ] || durations=(5 60 600)
 mkdir -p "$out"
-[ -f "$out/results.tsv" ] || printf 'duration_s\trate_hz\tflags\tframes\tseconds\tframes_per_s\tpeak_rss_mb\tmb_per_frame\n' > "$out/results.tsv"
-printf '%-10s %-8s %-28s %8s %9s %9s %12s %10s\n' duration rate flags frames seconds frames/s "peak RSS MB" MB/frame
+[ -f "$out/results.tsv" ] || printf 'duration_s\trate_hz\tflags\tframes\tseconds\tframes_per_s\tcpu_seconds\tframes_per_cpu_s\tpeak_rss_mb\tmb_per_frame\n' > "$out/results.tsv"
+printf '%-8s %-6s %-24s %7s %8s %8s %8s %9s %11s %9s\n' duration rate flags frames seconds frames/s "CPU s" frames/CPUs "peak RSS MB" MB/frame
 for duration in "${durations[@]}"; do
   dir="$out/${duration}s"
   mkdir -p "$dir"
@@ -39,11 +41,13 @@ wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): ([\d:.]+)", 
 seconds = 0.0
 for part in wall.split(":"):
     seconds = seconds * 60 + float(part)
+cpu = sum(float(re.search(rf"{kind} time \(seconds\): ([\d.]+)", text).group(1)) for kind in ("User", "System"))
 frames = json.load(open(f"{dir}/fit/report.json"))["frames"]
 rss_mb = rss_kb / 1024
-row = [duration, rate, flags or "-", frames, f"{seconds:.1f}", f"{frames / seconds:.1f}", f"{rss_mb:.0f}",
-       f"{rss_mb / frames:.3f}"]
-print(f"{row[0]:<10} {row[1]:<8} {row[2]:<28} {row[3]:>8} {row[4]:>9} {row[5]:>9} {row[6]:>12} {row[7]:>10}")
+row = [duration, rate, flags or "-", frames, f"{seconds:.1f}", f"{frames / seconds:.1f}", f"{cpu:.1f}",
+       f"{frames / cpu:.1f}", f"{rss_mb:.0f}", f"{rss_mb / frames:.3f}"]
+print(f"{row[0]:<8} {row[1]:<6} {row[2]:<24} {row[3]:>7} {row[4]:>8} {row[5]:>8} {row[6]:>8} {row[7]:>9} {row[8]:>11} "
+      f"{row[9]:>9}")
 with open(tsv, "a") as f:
     f.write("\t".join(str(x) for x in row) + "\n")
 PY
