@@ -12,7 +12,9 @@ namespace wavefit::core {
 /// What `wavefit fit` writes into its output directory, each file atomically:
 /// trajectory.csv, trajectory_vel.csv, trajectory_acc.csv (on the frame times, or at
 /// `output_rate` Hz when > 0), coefficients.json, report.json (with a "limits" section: per joint
-/// statistics on the output grid, core/limits_report.h), markers_fit.trc and optionally unitree.csv.
+/// statistics on the output grid, core/limits_report.h; and a "windows" section, one entry per
+/// window of a windowed fit: frames, time span, rounds, functions, marker RMS, seconds; empty for
+/// one window), markers_fit.trc and optionally unitree.csv.
 struct FitOutputOptions {
   std::string directory;
   double output_rate = 0;  ///< Hz; 0: the marker frames.
