@@ -14,6 +14,7 @@
 #include "core/io/atomic_file.h"
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
+#include "core/windowed_fit.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/scaling.h"
 #include "kinematics/urdf_loader.h"
@@ -54,6 +55,8 @@ DEFINE_string(limit_mapping, "none", "none | scale: after the fit, scale and tra
 DEFINE_string(export, "", "Also write DIR/unitree.csv: unitree_csv (rows at --rate: root xyz, root quaternion xyzw, joint positions in URDF order; no header).");
 DEFINE_bool(calibrate, false, "Calibrate the performer first (as wavefit calibrate: scales and marker offsets, on --calibration_markers or else the fitted clip), write model.urdf, markerset.csv and calibration.json into --out, then fit with the calibrated model.");
 DEFINE_string(calibration_markers, "", "With --calibrate: a separate calibration trial (static or range of motion, .c3d/.trc, used whole) instead of the fitted clip.");
+DEFINE_double(window_seconds, 10, "Clips longer than this are fitted in overlapping windows of at most this length, s, stitched C^2 (bounded memory, flat time per frame); 0: one window.");
+DEFINE_double(window_overlap_seconds, 1, "Overlap of neighbouring windows, s, over which they are blended; > 0 and < --window_seconds / 2.");
 DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
 
 namespace wavefit::tools {
@@ -179,6 +182,12 @@ std::vector<std::string> FitSharedFlags() {
   return flags;
 }
 
+bool WindowOptionsFromFlags(core::WindowOptions* options, std::string* error) {
+  options->window_seconds = FLAGS_window_seconds;
+  options->overlap_seconds = FLAGS_window_overlap_seconds;
+  return options->IsValid(error);
+}
+
 int RunFit(const std::vector<std::string>& args) {
   const std::string kName = "fit";
   if (!args.empty()) return Fail(kName, "unexpected argument '" + args[0] + "'");
@@ -187,6 +196,8 @@ int RunFit(const std::vector<std::string>& args) {
   std::string error;
   core::FitOptions options;
   if (!OptionsFromFlags(&options, &error)) return Fail(kName, error);
+  core::WindowOptions window_options;
+  if (!WindowOptionsFromFlags(&window_options, &error)) return Fail(kName, error);
   core::LimitMapping limit_mapping = core::LimitMapping::kNone;
   if (!core::ParseLimitMapping(FLAGS_limit_mapping, &limit_mapping)) {
     return Fail(kName, "--limit_mapping must be none or scale, got '" + FLAGS_limit_mapping + "'");
@@ -233,6 +244,7 @@ int RunFit(const std::vector<std::string>& args) {
   }
   core::Observations observations;
   if (!core::MakeObservations(model, data, match, &observations, &error)) return Fail(kName, error);
+  data = io::MarkerData();  // the observations hold everything the fit needs, more compactly
 
   std::string model_path = FLAGS_model, markerset_path = FLAGS_markerset;
   if (FLAGS_calibrate) {
@@ -251,16 +263,27 @@ int RunFit(const std::vector<std::string>& args) {
     markerset_path = FLAGS_out + "/markerset.csv";
   }
 
-  options.on_round = [](const core::RoundSummary& round) {
-    std::string levels;
-    for (int count : round.functions_per_level) levels += (levels.empty() ? "" : "+") + std::to_string(count);
+  const bool windowed =
+      options.method != core::Method::kSequential && core::PlanWindows(observations, window_options).size() > 1;
+  // A long clip reports one line per window; a short one a line per round.
+  window_options.on_window = [](const core::WindowSummary& window, int num_windows, double seconds_left) {
     std::fprintf(stderr,
-                 "round %d: functions %d (%s), +%d -%d, cost %.6g, marker RMS %.2f mm, %d iterations, %.2f s\n",
-                 round.round, round.num_functions, levels.c_str(), round.added, round.removed, round.cost,
-                 round.marker_rms_m * 1e3, round.iterations, round.seconds);
+                 "window %d/%d: %.2f-%.2f s, %d rounds, %d functions, marker RMS %.2f mm, %.1f s, about %.0f s left\n",
+                 window.index + 1, num_windows, window.start_time, window.end_time, window.rounds, window.functions,
+                 window.marker_rms_m * 1e3, window.seconds, seconds_left);
   };
+  if (!windowed) {
+    options.on_round = [](const core::RoundSummary& round) {
+      std::string levels;
+      for (int count : round.functions_per_level) levels += (levels.empty() ? "" : "+") + std::to_string(count);
+      std::fprintf(stderr,
+                   "round %d: functions %d (%s), +%d -%d, cost %.6g, marker RMS %.2f mm, %d iterations, %.2f s\n",
+                   round.round, round.num_functions, levels.c_str(), round.added, round.removed, round.cost,
+                   round.marker_rms_m * 1e3, round.iterations, round.seconds);
+    };
+  }
   core::FitResult result;
-  if (!core::FitTrajectory(model, observations, options, &result, &error)) {
+  if (!core::FitTrajectoryWindowed(model, observations, options, window_options, &result, &error)) {
     return Fail(kName, FLAGS_markers + ": " + error);
   }
   core::FitOutputOptions output;
@@ -279,8 +302,10 @@ int RunFit(const std::vector<std::string>& args) {
       !io::WriteFileAtomically(FLAGS_dump_jacobian, result.jacobian, &error)) {
     return Fail(kName, error);
   }
-  std::printf("%s: %d frames, %d observations, marker RMS %.2f mm, max %.1f mm, %d Ceres iterations, %.2f s -> %s/\n",
-              core::MethodName(options.method).c_str(), observations.num_frames(), errors.observations,
+  std::printf("%s: %d frames%s, %d observations, marker RMS %.2f mm, max %.1f mm, %d Ceres iterations, %.2f s -> %s/\n",
+              core::MethodName(options.method).c_str(), observations.num_frames(),
+              result.windows.empty() ? "" : (" in " + std::to_string(result.windows.size()) + " windows").c_str(),
+              errors.observations,
               errors.marker_rms_m * 1e3, errors.max_error_m * 1e3, result.iterations, result.total_seconds,
               FLAGS_out.c_str());
   return 0;
