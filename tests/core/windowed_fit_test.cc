@@ -219,15 +219,15 @@ void CompareWindowedWithOneWindow(const Comparison& c) {
 // 6 s at 15 Hz in 2.6 s windows with 0.8 s overlap: 3 windows of 2.53 s, 2 seams (~15 s).
 TEST(FitTrajectoryWindowed, AgreesWithOneWindowAndHasNoJumpsAtSeams) { CompareWindowedWithOneWindow({}); }
 
-// The evidence: 60 s at 30 Hz in the default 10 s windows with 1 s overlap (7 windows
-// of 9.43 s); the one window gets 3 more levels (its finest wavelets as fine as the windows').
-// Minutes in Release: run with --gtest_also_run_disabled_tests.
+// The evidence: 60 s at 30 Hz in 10 s windows with 1 s overlap (7 windows of 9.43 s);
+// the one window gets 3 more levels (its finest wavelets as fine as the windows'). Tens of
+// minutes in Release: run with --gtest_also_run_disabled_tests.
 TEST(FitTrajectoryWindowed, DISABLED_SixtySecondClipAgreesWithOneWindow) {
   Comparison c;
   c.clip_seconds = 60;
   c.rate_hz = 30;
-  c.window_seconds = WindowOptions().window_seconds;
-  c.overlap_seconds = WindowOptions().overlap_seconds;
+  c.window_seconds = 10;
+  c.overlap_seconds = 1;
   c.windows = 7;
   c.single_max_level = 11;
   CompareWindowedWithOneWindow(c);

@@ -50,7 +50,7 @@ DEFINE_string(block_layout, "chain", "Ceres parameter blocks: chain (per basis f
 DEFINE_string(dump_jacobian, "", "Write Ceres' Jacobian at the batch solution to FILE as 'row col value' lines (paper Fig. 3-4).");
 DEFINE_string(limit_mapping, "none", "none | scale: after the fit, scale and translate each joint trajectory whose range exceeds its URDF limits into them (the paper's §4), in the written trajectory files and the export.");
 DEFINE_string(export, "", "Also write DIR/unitree.csv: unitree_csv (rows at --rate: root xyz, root quaternion xyzw, joint positions in URDF order; no header).");
-DEFINE_double(window_seconds, 10, "Clips longer than this are fitted in overlapping windows of at most this length, s, stitched C^2 (bounded memory, flat time per frame); 0: one window.");
+DEFINE_double(window_seconds, 5, "Clips longer than this are fitted in overlapping windows of at most this length, s, stitched C^2 (bounded memory, flat time per frame); 0: one window.");
 DEFINE_double(window_overlap_seconds, 1, "Overlap of neighbouring windows, s, over which they are blended; > 0 and < --window_seconds / 2.");
 DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
 
