@@ -25,8 +25,8 @@ namespace wavefit::core {
 struct WindowOptions {
   /// Window length, s; clips no longer than this (and any clip when 0) are fitted as one window.
   /// 5 s by measurement (tools/bench_long.sh, 120 Hz): a 20 s clip in 5 s windows cost 1.28x the
-  /// CPU per frame of a 5 s clip and peaked at 434 MB; a 60 s clip in 10 s windows cost about
-  /// 4x per frame (the early rounds' coarse bases, fixed in count, fit a longer window worse and
+  /// CPU per frame of a 5 s clip and peaked at 434 MB; a 60 s clip in 10 s windows cost 4-5x
+  /// the CPU per frame (the early rounds' coarse bases, fixed in count, fit a longer window worse and
   /// take more iterations) and peaked at 1.2 GB.
   double window_seconds = 5;
   /// Overlap of neighbouring windows, s: the blend span of each seam. 0 < overlap < window / 2.
