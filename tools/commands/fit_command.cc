@@ -55,7 +55,7 @@ DEFINE_string(limit_mapping, "none", "none | scale: after the fit, scale and tra
 DEFINE_string(export, "", "Also write DIR/unitree.csv: unitree_csv (rows at --rate: root xyz, root quaternion xyzw, joint positions in URDF order; no header).");
 DEFINE_bool(calibrate, false, "Calibrate the performer first (as wavefit calibrate: scales and marker offsets, on --calibration_markers or else the fitted clip), write model.urdf, markerset.csv and calibration.json into --out, then fit with the calibrated model.");
 DEFINE_string(calibration_markers, "", "With --calibrate: a separate calibration trial (static or range of motion, .c3d/.trc, used whole) instead of the fitted clip.");
-DEFINE_double(window_seconds, 10, "Clips longer than this are fitted in overlapping windows of at most this length, s, stitched C^2 (bounded memory, flat time per frame); 0: one window.");
+DEFINE_double(window_seconds, 5, "Clips longer than this are fitted in overlapping windows of at most this length, s, stitched C^2 (bounded memory, flat time per frame); 0: one window.");
 DEFINE_double(window_overlap_seconds, 1, "Overlap of neighbouring windows, s, over which they are blended; > 0 and < --window_seconds / 2.");
 DEFINE_double(rate, 0, "Output rate of the trajectory files, Hz (e.g. a robot's control rate); 0: the marker frames.");
 
