@@ -306,6 +306,11 @@ void MarkStalled(const std::vector<double>& per_frame_rms,
 }
 
 
+// Extra levels for a clip of `duration` seconds: ceil(log2(duration / 5 s)), 0 up to 5 s.
+int LevelShift(double duration) {
+  return duration > 5.0 + 1e-9 ? static_cast<int>(std::ceil(std::log2(duration / 5.0) - 1e-12)) : 0;
+}
+
 bool FitBatch(const kinematics::Model& model,
               const Observations& observations,
               const FitOptions& options,
@@ -313,8 +318,13 @@ bool FitBatch(const kinematics::Model& model,
               FitResult* result) {
   const std::vector<double> frame_s = observations.NormalisedTimes();
   const bool adaptive = options.method == Method::kWavelet;
-  const int coarse = adaptive ? options.coarse_level : options.bspline_level;
-  const int max_level = adaptive ? options.max_level : options.bspline_level;
+  // The levels are set for clips (windows) of up to 5 s. A longer one gets as many more levels
+  // as it has doublings of 5 s, so that its coarse knots stay as far apart in seconds: a coarse
+  // basis far coarser than the motion leads the first solve into wrong minima (a 20 s clip at
+  // coarse level 3 ended 111 deg off in joint angles, at coarse level 5 within 0.4).
+  const int shift = adaptive ? LevelShift(observations.duration()) : 0;
+  const int coarse = adaptive ? std::min(options.coarse_level + shift, 12) : options.bspline_level;
+  const int max_level = adaptive ? std::min(options.max_level + shift, 14) : options.bspline_level;
   basis::MultiresolutionBasis basis(options.degree, coarse, max_level);
   Eigen::MatrixXd poses = base_poses;
   std::vector<double> ik_rms;  // per-frame marker RMS of the sequential IK, when computed
@@ -362,6 +372,12 @@ bool FitBatch(const kinematics::Model& model,
     }
   }
   ceres::CRSMatrix last_jacobian;
+  // The round with the lowest marker RMS: a last round that removed wavelets can end worse
+  // than the one before (the stop rule sees the loss, but the solution is already gone).
+  int best_round = -1;
+  basis::MultiresolutionBasis best_basis = basis;
+  Eigen::MatrixXd best_coefficients;
+  ceres::CRSMatrix best_jacobian;
   for (int round = 0;; ++round) {
     const auto round_start = Clock::now();
     const SolveOutput solve =
@@ -376,6 +392,12 @@ bool FitBatch(const kinematics::Model& model,
     summary.added = added;
     summary.removed = removed;
     Record(options, std::move(summary), result);
+    if (best_round < 0 || errors.marker_rms_m < result->rounds[best_round].marker_rms_m) {
+      best_round = round;
+      best_basis = basis;
+      best_coefficients = coefficients;
+      best_jacobian = last_jacobian;
+    }
     if (!adaptive || round + 1 >= options.max_rounds) break;
     // Stable: the last change of the active set bought less than 1 % of marker RMS.
     if (round >= 1 && result->rounds[round - 1].marker_rms_m - errors.marker_rms_m <
@@ -411,6 +433,17 @@ bool FitBatch(const kinematics::Model& model,
     added = AddWaveletsWherePoor(poor, banned, frame_s, &basis, &refined);
     if (added == 0 && removed == 0) break;
     coefficients = Remap(old_active, coefficients, basis);
+  }
+  const RoundSummary& last = result->rounds.back();
+  if (adaptive && last.marker_rms_m > 1.01 * result->rounds[best_round].marker_rms_m) {
+    basis = best_basis;
+    coefficients = best_coefficients;
+    last_jacobian = best_jacobian;
+    result->final_cost = result->rounds[best_round].cost;
+    result->termination = result->rounds[best_round].termination;
+    result->best_round = best_round;
+  } else {
+    result->best_round = static_cast<int>(result->rounds.size()) - 1;
   }
   result->trajectory = to_trajectory(coefficients);
   if (!options.dump_jacobian.empty()) result->jacobian = JacobianText(last_jacobian);

@@ -72,8 +72,12 @@ struct FitOptions {
 
   Method method = Method::kWavelet;
   int degree = 3;            ///< B-spline degree m of the basis (1..5).
-  int coarse_level = 3;      ///< L: V^L(m) holds the coarse B-splines (11 cubic at L = 3).
-  int max_level = 8;         ///< K: wavelets of levels L <= j < K may be added (span V^K).
+  /// L: V^L(m) holds the coarse B-splines (11 cubic at L = 3), for a clip of up to 5 s; a
+  /// longer clip (one window of it) uses L + ceil(log2(duration / 5 s)), so that the coarse
+  /// knots stay about as far apart in seconds (capped at 12).
+  int coarse_level = 3;
+  /// K: wavelets of levels L <= j < K may be added (span V^K); shifted like L (capped at 14).
+  int max_level = 8;
   int bspline_level = 5;     ///< Level of the fixed basis for Method::kBSpline.
   /// Smoothness weight in physical time: the prior is lambda/2 * rate * int |d^m q/dt^m|^2 dt,
   /// i.e. per frame, so one value smooths clips of any length and rate alike.
@@ -141,6 +145,9 @@ struct WindowSummary {
 struct FitResult {
   Trajectory trajectory;
   std::vector<RoundSummary> rounds;
+  /// The round whose solution is the result: the last, unless a later round ended more than
+  /// 1 % worse in marker RMS than an earlier one (then the best).
+  int best_round = 0;
   int iterations = 0;          ///< Ceres iterations over all solves.
   double solver_seconds = 0;   ///< Time inside Ceres.
   double total_seconds = 0;

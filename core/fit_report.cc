@@ -132,6 +132,7 @@ bool WriteFitOutputs(const kinematics::Model& model,
                       {"seconds", round.seconds}});
   }
   report["rounds"] = rounds;
+  report["best_round"] = result.best_round;
   // Windowed fits (core/windowed_fit.h): rounds above are every window's, in order.
   nlohmann::json windows = nlohmann::json::array();
   for (const WindowSummary& window : result.windows) {

@@ -43,7 +43,7 @@ def machine(context):
                     break
     except OSError:
         pass
-    return "%s, %s cores (%s MHz), %s, %s build" % (
+    return "%s, %s cores (%s MHz), %s (wavefit Release; Google Benchmark library: %s build)" % (
         cpu, context.get("num_cpus", os.cpu_count()), context.get("mhz_per_cpu", "?"),
         platform.platform(terse=True), context.get("library_build_type", "?"))
 

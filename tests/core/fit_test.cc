@@ -19,17 +19,8 @@ namespace {
 
 using testing::DefaultTerms;
 using testing::ObservationsOf;
+using testing::Performer;
 using testing::SourcePath;
-
-// The shipped performer (38 DOF) with the CMU 41-marker set.
-kinematics::Model Performer() {
-  kinematics::Model model;
-  std::string error;
-  EXPECT_TRUE(kinematics::LoadUrdf(SourcePath("configs/models/performer.urdf"), &model, &error)) << error;
-  EXPECT_TRUE(kinematics::LoadMarkerSet(SourcePath("configs/markersets/performer_cmu41.csv"), &model, &error))
-      << error;
-  return model;
-}
 
 // RMS over frames and joint DOFs (6...) of the fitted minus the true angles, degrees.
 double JointRmsDeg(const FitResult& result, const SynthCapture& capture) {
@@ -152,6 +143,28 @@ TEST(FitTrajectory, RefiningOnTheInitialGuessSavesSolvesNotAccuracy) {
   const double rms_b = ComputeFitErrors(model, observations, b.trajectory).marker_rms_m;
   EXPECT_LT(rms_a, 1.03 * rms_b);
   EXPECT_LT(JointRmsDeg(a, capture), 1.1 * JointRmsDeg(b, capture));
+}
+
+TEST(FitTrajectory, ResultIsTheBestRoundWhenARemovalRoundEndsWorse) {
+  // Noiseless 8 s clip: the last round removes 70 small wavelets and ends about 8 % worse in
+  // marker RMS than the round before; the result must be that earlier round's solution.
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = 8;
+  synth.rate_hz = 60;
+  synth.seed = 5;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  const FitResult result = Fit(model, observations, FitOptions());
+  ASSERT_GE(result.rounds.size(), 2u);
+  double best = result.rounds.front().marker_rms_m;
+  for (const RoundSummary& round : result.rounds) best = std::min(best, round.marker_rms_m);
+  ASSERT_GT(result.rounds.back().marker_rms_m, 1.01 * best) << "the case this test is for did not occur";
+  EXPECT_LT(result.best_round, static_cast<int>(result.rounds.size()) - 1);
+  EXPECT_DOUBLE_EQ(result.rounds[result.best_round].marker_rms_m, best);
+  EXPECT_NEAR(ComputeFitErrors(model, observations, result.trajectory).marker_rms_m, best, 1e-9);
 }
 
 TEST(FitTrajectory, AddedWaveletsConcentrateOnTheFastMovement) {

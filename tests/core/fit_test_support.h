@@ -10,8 +10,21 @@
 
 #include "core/fit.h"
 #include "core/io/marker_matching.h"
+#include "kinematics/marker_set.h"
+#include "kinematics/urdf_loader.h"
+#include "tests/test_paths.h"
 
 namespace wavefit::testing {
+
+/// The shipped performer (38 DOF) with the CMU 41-marker set.
+inline kinematics::Model Performer() {
+  kinematics::Model model;
+  std::string error;
+  EXPECT_TRUE(kinematics::LoadUrdf(SourcePath("configs/models/performer.urdf"), &model, &error)) << error;
+  EXPECT_TRUE(kinematics::LoadMarkerSet(SourcePath("configs/markersets/performer_cmu41.csv"), &model, &error))
+      << error;
+  return model;
+}
 
 /// The observations of `data` for `model`, matched by name (the test fails on a mismatch).
 inline core::Observations ObservationsOf(const kinematics::Model& model, const io::MarkerData& data) {

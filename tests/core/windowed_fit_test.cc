@@ -17,16 +17,8 @@ namespace {
 
 using testing::DefaultTerms;
 using testing::ObservationsOf;
+using testing::Performer;
 using testing::SourcePath;
-
-kinematics::Model Performer() {
-  kinematics::Model model;
-  std::string error;
-  EXPECT_TRUE(kinematics::LoadUrdf(SourcePath("configs/models/performer.urdf"), &model, &error)) << error;
-  EXPECT_TRUE(kinematics::LoadMarkerSet(SourcePath("configs/markersets/performer_cmu41.csv"), &model, &error))
-      << error;
-  return model;
-}
 
 // Frames at `rate` over `seconds`, each with observations of markers 0 and 1.
 Observations Uniform(double seconds, double rate) {

@@ -5,8 +5,11 @@
 // process (run one case per process, as tools/bench.sh does, for a per-case peak), and accuracy
 // against the truth (joint RMS in degrees, marker RMS in mm) and smoothness (RMS jerk).
 //
-// Names: fit/<method>/<seconds>s/<rate>Hz. The B-spline baseline uses the level whose knots are
-// about 1/8 s apart (the resolution the adaptive method reaches on this motion).
+// Names: fit/<method>/<seconds>s/<rate>Hz, fitted as `wavefit fit` does (windows of 10 s with
+// 1 s overlap for longer clips); fit/wavelet-refined-start/... with refinement on the initial
+// guess (configs/fast.flags); fit/wavelet-one-window/... as one window (--window_seconds=0).
+// The B-spline baseline uses the level whose knots are about 1/8 s apart over the clip (or the
+// window), the resolution the adaptive method reaches on this motion.
 
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -20,6 +23,7 @@
 
 #include "core/fit.h"
 #include "core/fit_report.h"
+#include "core/windowed_fit.h"
 #include "core/io/marker_matching.h"
 #include "core/synth.h"
 #include "kinematics/marker_set.h"
@@ -46,7 +50,8 @@ double PeakRssMb() {
   return usage.ru_maxrss / 1024.0;  // kB on Linux
 }
 
-void BM_Fit(benchmark::State& state, core::Method method, double seconds, double rate) {
+void BM_Fit(benchmark::State& state, core::Method method, double seconds, double rate, double window_seconds,
+            bool refine_initial_guess) {
   const kinematics::Model model = Performer();
   core::SynthOptions synth;
   synth.duration_s = seconds;
@@ -72,12 +77,16 @@ void BM_Fit(benchmark::State& state, core::Method method, double seconds, double
   }
   core::FitOptions options;
   options.method = method;
-  options.bspline_level = std::max(3, static_cast<int>(std::ceil(std::log2(8 * seconds))));
+  options.refine_initial_guess = refine_initial_guess;
+  const double span = window_seconds > 0 ? std::min(seconds, window_seconds) : seconds;
+  options.bspline_level = std::max(3, static_cast<int>(std::ceil(std::log2(8 * span))));
+  core::WindowOptions window_options;  // `wavefit fit`'s defaults: 10 s windows, 1 s overlap
+  window_options.window_seconds = window_seconds;
   core::FitResult result;
   double wall = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    if (!core::FitTrajectory(model, observations, options, &result, &error)) {
+    if (!core::FitTrajectoryWindowed(model, observations, options, window_options, &result, &error)) {
       state.SkipWithError(error.c_str());
       return;
     }
@@ -95,6 +104,7 @@ void BM_Fit(benchmark::State& state, core::Method method, double seconds, double
   state.counters["rms_jerk"] = core::RmsJerk(result.trajectory, rate);
   state.counters["iterations"] = result.iterations;
   state.counters["rounds"] = static_cast<double>(result.rounds.size());
+  state.counters["windows"] = static_cast<double>(std::max<size_t>(1, result.windows.size()));
 }
 
 }  // namespace
@@ -102,16 +112,26 @@ void BM_Fit(benchmark::State& state, core::Method method, double seconds, double
 
 int main(int argc, char** argv) {
   using wavefit::core::Method;
+  auto add = [](const std::string& name, Method method, double seconds, double rate, double window_seconds,
+                bool refine) {
+    benchmark::RegisterBenchmark(name.c_str(), wavefit::BM_Fit, method, seconds, rate, window_seconds, refine)
+        ->Iterations(1)
+        ->Unit(benchmark::kSecond)
+        ->UseRealTime();
+  };
+  const double kDefaultWindow = wavefit::core::WindowOptions().window_seconds;
   for (Method method : {Method::kWavelet, Method::kBSpline, Method::kSequential}) {
     for (double seconds : {5.0, 20.0, 60.0}) {
       for (double rate : {60.0, 120.0}) {
-        const std::string name = "fit/" + wavefit::core::MethodName(method) + "/" +
-                                 std::to_string(static_cast<int>(seconds)) + "s/" +
+        const std::string clip = std::to_string(static_cast<int>(seconds)) + "s/" +
                                  std::to_string(static_cast<int>(rate)) + "Hz";
-        benchmark::RegisterBenchmark(name.c_str(), wavefit::BM_Fit, method, seconds, rate)
-            ->Iterations(1)
-            ->Unit(benchmark::kSecond)
-            ->UseRealTime();
+        add("fit/" + wavefit::core::MethodName(method) + "/" + clip, method, seconds, rate, kDefaultWindow, false);
+        if (method == Method::kWavelet) {
+          // The faster start (FitOptions::refine_initial_guess, configs/fast.flags).
+          add("fit/wavelet-refined-start/" + clip, method, seconds, rate, kDefaultWindow, true);
+          // One window over the whole clip (--window_seconds=0): what windows save.
+          if (seconds > kDefaultWindow && seconds <= 20) add("fit/wavelet-one-window/" + clip, method, seconds, rate, 0, false);
+        }
       }
     }
   }
