@@ -25,6 +25,8 @@ for method in wavelet sequential; do
 done
 echo "== wavefit fit --method=bspline --level=3 (the coarse basis alone, the paper's green curve)"
 "$bin" fit "${clip[@]}" "${model[@]}" --method=bspline --level=3 --out="$out/bspline3"
+echo "== wavefit fit --calibrate: the performer's bone lengths and marker offsets from the clip, then the fit"
+"$bin" fit "${clip[@]}" "${model[@]}" --calibrate --out="$out/wavelet_calibrated"
 
 echo "== Figures like the paper's (Fig. 2-6, active wavelets, per-marker errors)"
 /usr/bin/python3 tools/plot_fit.py --out="$out/figures" --dof=r_elbow_flexion \
@@ -32,14 +34,14 @@ echo "== Figures like the paper's (Fig. 2-6, active wavelets, per-marker errors)
   "$out/sequential" "$out/bspline3" "$out/wavelet"
 
 echo
-echo "== Summary (model not calibrated to the subject: centimetres of model error remain)"
+echo "== Summary (the nominal performer is not the subject: centimetres of model error remain until calibrated)"
 /usr/bin/python3 - "$out" <<'PY'
 import json, sys
 out = sys.argv[1]
-print(f"{'method':<11} {'marker RMS mm':>14} {'max mm':>8} {'RMS jerk rad/s^3':>17} {'seconds':>8}")
-for method in ("wavelet", "bspline3", "sequential"):
+print(f"{'method':<19} {'marker RMS mm':>14} {'max mm':>8} {'RMS jerk rad/s^3':>17} {'seconds':>8}")
+for method in ("wavelet", "bspline3", "sequential", "wavelet_calibrated"):
     r = json.load(open(f"{out}/{method}/report.json"))
-    print(f"{method:<11} {r['marker_rms_m']*1e3:14.2f} {r['max_error_m']*1e3:8.1f} "
+    print(f"{method:<19} {r['marker_rms_m']*1e3:14.2f} {r['max_error_m']*1e3:8.1f} "
           f"{r['rms_jerk_rad_s3']:17.1f} {r['total_seconds']:8.2f}")
 PY
 echo
