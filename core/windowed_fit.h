@@ -26,8 +26,9 @@ struct WindowOptions {
   /// Window length, s; clips no longer than this (and any clip when 0) are fitted as one window.
   /// 5 s by measurement (tools/bench_long.sh, 120 Hz): a 20 s clip in 5 s windows cost 1.28x the
   /// CPU per frame of a 5 s clip and peaked at 434 MB; a 60 s clip in 10 s windows cost 4-5x
-  /// the CPU per frame (the early rounds' coarse bases, fixed in count, fit a longer window worse and
-  /// take more iterations) and peaked at 1.2 GB.
+  /// the CPU per frame and peaked at 1.2 GB (measured before windows over 5 s got more basis
+  /// levels, FitOptions::coarse_level). A 10-minute 120 Hz clip in 5 s windows: 1.12x the 5 s
+  /// clip's CPU per frame, peak 548 MB (README, Performance).
   double window_seconds = 5;
   /// Overlap of neighbouring windows, s: the blend span of each seam. 0 < overlap < window / 2.
   double overlap_seconds = 1;

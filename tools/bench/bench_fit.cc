@@ -5,7 +5,7 @@
 // process (run one case per process, as tools/bench.sh does, for a per-case peak), and accuracy
 // against the truth (joint RMS in degrees, marker RMS in mm) and smoothness (RMS jerk).
 //
-// Names: fit/<method>/<seconds>s/<rate>Hz, fitted as `wavefit fit` does (windows of 10 s with
+// Names: fit/<method>/<seconds>s/<rate>Hz, fitted as `wavefit fit` does (windows of 5 s with
 // 1 s overlap for longer clips); fit/wavelet-refined-start/... with refinement on the initial
 // guess (configs/fast.flags); fit/wavelet-one-window/... as one window (--window_seconds=0).
 // The B-spline baseline uses the level whose knots are about 1/8 s apart over the clip (or the
@@ -80,7 +80,7 @@ void BM_Fit(benchmark::State& state, core::Method method, double seconds, double
   options.refine_initial_guess = refine_initial_guess;
   const double span = window_seconds > 0 ? std::min(seconds, window_seconds) : seconds;
   options.bspline_level = std::max(3, static_cast<int>(std::ceil(std::log2(8 * span))));
-  core::WindowOptions window_options;  // `wavefit fit`'s defaults: 10 s windows, 1 s overlap
+  core::WindowOptions window_options;  // `wavefit fit`'s defaults: 5 s windows, 1 s overlap
   window_options.window_seconds = window_seconds;
   core::FitResult result;
   double wall = 0;
