@@ -7,13 +7,10 @@
 #include <cctype>
 #include <cstdio>
 #include <cstring>
-#include <map>
 
 #include "core/fit.h"
 #include "core/fit_report.h"
 #include "core/io/atomic_file.h"
-#include "core/io/marker_data.h"
-#include "core/io/marker_matching.h"
 #include "core/windowed_fit.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/scaling.h"
@@ -221,30 +218,11 @@ int RunFit(const std::vector<std::string>& args) {
   kinematics::Model model;
   if (!LoadModelFromFlags(kName, /*require_markerset=*/true, &model, &error)) return Fail(kName, error);
 
-  io::MarkerData data;
-  if (!io::ReadMarkers(FLAGS_markers, &data, &error)) return Fail(kName, error);
-  if (!io::SelectTimeWindow(FLAGS_start, FLAGS_end, &data, &error)) return Fail(kName, error);
-  std::map<std::string, std::string> rename;
-  if (!FLAGS_marker_map.empty() && !io::ReadMarkerMap(FLAGS_marker_map, &rename, &error)) {
+  // The marker data is freed on return: the observations hold what the fit needs, compactly.
+  core::Observations observations;
+  if (!LoadObservations(kName, FLAGS_markers, FLAGS_start, FLAGS_end, model, &observations, &error)) {
     return Fail(kName, error);
   }
-  std::vector<std::string> names;
-  for (const auto& marker : model.markers()) names.push_back(marker.name);
-  io::MarkerMatch match;
-  if (!io::MatchMarkers(data, names, rename, &match, &error)) return Fail(kName, error);
-  if (!match.unmatched_labels.empty()) {
-    std::string list;
-    for (const auto& label : match.unmatched_labels) list += (list.empty() ? "" : ", ") + label;
-    std::fprintf(stderr, "wavefit fit: %zu file markers not in the marker set (ignored): %s\n",
-                 match.unmatched_labels.size(), list.c_str());
-  }
-  for (const auto& missing : match.missing_markers) {
-    std::fprintf(stderr, "wavefit fit: warning: marker set marker %s is not in %s\n", missing.c_str(),
-                 FLAGS_markers.c_str());
-  }
-  core::Observations observations;
-  if (!core::MakeObservations(model, data, match, &observations, &error)) return Fail(kName, error);
-  data = io::MarkerData();  // the observations hold everything the fit needs, more compactly
 
   std::string model_path = FLAGS_model, markerset_path = FLAGS_markerset;
   if (FLAGS_calibrate) {
