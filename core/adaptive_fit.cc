@@ -33,6 +33,10 @@ struct RoundSolve {
   Eigen::SparseMatrix<double, Eigen::RowMajor> jacobian;  // when asked for
 };
 
+// The level of the solve that gives the robust weights their start (before the level shift of
+// long clips): 11 B-splines over 5 s, too coarse to follow a label swap of 0.2 s or more.
+constexpr int kWeightLevel = 3;
+
 // Whether the robust loss is applied by reweighting the compressed frames.
 bool Reweights(const FitOptions& options) {
   return options.marker_loss.type != LossType::kNone && options.marker_loss.reweight &&
@@ -144,8 +148,11 @@ basis::MultiresolutionBasis StartBasis(const FitOptions& options, double duratio
   // basis far coarser than the motion leads the first solve into wrong minima (a 20 s clip at
   // coarse level 3 ended 111 deg off in joint angles, at coarse level 5 within 0.4).
   const int shift = internal::LevelShift(duration);
-  return basis::MultiresolutionBasis(
-      b.degree, std::min(b.coarse_level + shift, 12), std::min(b.max_level + shift, 14));
+  const int top = std::min(b.max_level + shift, 14);
+  if (b.coarse_level == BasisOptions::kCoarseLevelFromDuration) {
+    return basis::MultiresolutionBasis(b.degree, std::min(internal::LevelForKnotSpacing(duration), top), top);
+  }
+  return basis::MultiresolutionBasis(b.degree, std::min(b.coarse_level + shift, 12), top);
 }
 
 bool FitAdaptive(const kinematics::Model& model,
@@ -210,6 +217,28 @@ bool FitAdaptive(const kinematics::Model& model,
     internal::ApplyWeights(observations, weights, kInlierWeight, &weighted, &inliers);
   };
   reweigh();
+  // The start basis follows a motion to within 0.08 s, and so it can follow labels swapped for
+  // half a second too, with the weights from the per-frame IK alone (robust, but a swap between
+  // markers of one body still bends it). The first weights come instead from a capped solve at
+  // the coarsest level, which cannot follow such a swap: there the swapped samples stand out.
+  // Where that basis misses fast movements too, the frames are unresolved and the IK's weights
+  // hold (see reweigh).
+  const int weight_level = std::min(kWeightLevel + internal::LevelShift(observations.duration()),
+                                    basis.coarse_level());
+  if (reweight && adaptive && weight_level < basis.coarse_level()) {
+    const basis::MultiresolutionBasis fine = basis;
+    const Eigen::MatrixXd fine_coefficients = coefficients;
+    basis = basis::MultiresolutionBasis(options.basis.degree, weight_level, weight_level);
+    coefficients = InitialCoefficients(model, basis, frame_s, poses);
+    FitOptions weight_options = options;
+    weight_options.solver.ceres.max_num_iterations =
+        std::min(std::max(options.refinement.round_iterations, 1), options.solver.ceres.max_num_iterations);
+    residuals::TermParameters scratch;
+    SolveRound(model, weighted, weight_options, basis, &scratch, &coefficients);
+    reweigh();
+    basis = fine;
+    coefficients = fine_coefficients;
+  }
   const Observations& solved = reweight ? weighted : observations;
   const Observations& judged = reweight ? inliers : observations;
 

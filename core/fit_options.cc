@@ -1,5 +1,6 @@
 #include "core/fit_options.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace wavefit::core {
@@ -166,9 +167,9 @@ ceres::LossFunction* MakeLossFunction(const RobustLossOptions& options) {
 bool BasisOptions::IsValid(std::string* error) const {
   if (degree < 1 || degree > 5)
     return Fail(error, "degree must be 1..5, got " + std::to_string(degree));
-  if (coarse_level < 0 || coarse_level > 12)
+  if ((coarse_level < 0 && coarse_level != kCoarseLevelFromDuration) || coarse_level > 12)
     return Fail(error, "coarse_level must be 0..12, got " + std::to_string(coarse_level));
-  if (max_level < coarse_level || max_level > 14)
+  if (max_level < std::max(coarse_level, 0) || max_level > 14)
     return Fail(error,
                 "max_level must be between coarse_level and 14, got " + std::to_string(max_level));
   if (bspline_level < 0 || bspline_level > 14)

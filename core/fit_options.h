@@ -71,11 +71,19 @@ ceres::LossFunction* MakeLossFunction(const RobustLossOptions& options);
 
 /// The multiresolution basis.
 struct BasisOptions {
+  static constexpr int kCoarseLevelFromDuration = -1;
+
   int degree = 3;  ///< B-spline degree of the basis (1..5).
   /// L: V^L holds the coarse B-splines (11 cubic at L = 3), for a clip of up to 5 s; a longer
   /// clip (one window of it) uses L + ceil(log2(duration / 5 s)), so that the coarse knots stay
-  /// about as far apart in seconds (capped at 12).
-  int coarse_level = 3;
+  /// about as far apart in seconds (capped at 12). kCoarseLevelFromDuration (the default): the
+  /// coarsest level whose knots are at most 0.08 s apart over the clip (window): 6 for 5 s, 4 for
+  /// 1 s, 7 for 10 s. The loop then only adds wavelets where the motion is faster than that. A
+  /// coarser start costs more, not less: a frame touches degree + 1 B-splines of any level but
+  /// about 7 more functions per partly active wavelet level, and the early rounds drive bases
+  /// that cannot fit the motion (L = 3 took 3 to 5 times the CPU of L = 6 on the bench's 5 s and
+  /// 60 s clips, for about the same fit).
+  int coarse_level = kCoarseLevelFromDuration;
   /// K: wavelets of levels L <= j < K may be added (span V^K); shifted like L (capped at 14).
   int max_level = 8;
   int bspline_level = 5;  ///< Level of the fixed basis of Method::kBSpline.

@@ -38,9 +38,10 @@ struct WindowSummary {
 
 struct WindowOptions {
   /// Window length, s; clips no longer than this (and any clip when 0) are fitted as one window.
-  /// 5 s by measurement: the CPU per frame stays flat with clip length and the peak memory is
-  /// that of one 5 s solve (README, Performance).
-  double window_seconds = 5;
+  /// 10 s by measurement: the CPU per frame stays flat with clip length and the peak memory is
+  /// that of one 10 s solve; shorter windows cost more seams (a 60 s clip in 5 s windows fitted
+  /// 8 % worse in joint angles, with 12 % more CPU) and more overlap (README, Performance).
+  double window_seconds = 10;
   /// Overlap of neighbouring windows, s: the blend span of each seam. 0 < overlap < window / 2.
   double overlap_seconds = 1;
   /// Called after each window is solved, with the number of windows and an estimate of the

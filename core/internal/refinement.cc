@@ -82,6 +82,12 @@ void MarkStalled(const std::vector<double>& per_frame_rms,
   }
 }
 
+int LevelForKnotSpacing(double duration) {
+  const double intervals = duration / (5.0 / 64);
+  if (!(intervals > 1)) return 0;
+  return std::min(12, static_cast<int>(std::ceil(std::log2(intervals) - 1e-12)));
+}
+
 int LevelShift(double duration) {
   return duration > 5.0 + 1e-9 ? static_cast<int>(std::ceil(std::log2(duration / 5.0) - 1e-12)) : 0;
 }

@@ -49,4 +49,7 @@ void MarkStalled(const std::vector<double>& per_frame_rms,
 /// Extra levels for a clip of `duration` seconds: ceil(log2(duration / 5 s)), 0 up to 5 s.
 int LevelShift(double duration);
 
+/// The coarsest level (0..12) whose knots are at most 5/64 s apart over `duration` seconds.
+int LevelForKnotSpacing(double duration);
+
 }  // namespace wavefit::core::internal

@@ -9,6 +9,7 @@
 #include "core/io/c3d_reader.h"
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
+#include "core/adaptive_fit.h"
 #include "core/model_files.h"
 #include "core/synth.h"
 #include "kinematics/urdf_loader.h"
@@ -48,6 +49,29 @@ SynthCapture NoisyCapture(const kinematics::Model& model) {
   return capture;
 }
 
+TEST(StartBasis, DefaultLevelKeepsTheCoarseKnotsAtMostAnEighthOfASecondApartAnExplicitOneShifts) {
+  FitOptions options;
+  ASSERT_EQ(options.basis.coarse_level, BasisOptions::kCoarseLevelFromDuration);
+  for (double duration : {0.3, 1.0, 2.0, 3.0, 5.0, 7.5, 10.0, 60.0}) {
+    const basis::MultiresolutionBasis basis = StartBasis(options, duration);
+    const double spacing = duration / (1 << basis.coarse_level());
+    EXPECT_LE(spacing, 5.0 / 64 + 1e-12) << duration;
+    EXPECT_GT(2 * spacing, 5.0 / 64) << duration << ": one level coarser would do";
+    EXPECT_GE(basis.max_level(), basis.coarse_level());
+  }
+  EXPECT_EQ(StartBasis(options, 5.0).coarse_level(), 6);
+  EXPECT_EQ(StartBasis(options, 1.0).coarse_level(), 4);
+  FitOptions explicit_level;
+  explicit_level.basis.coarse_level = 3;
+  EXPECT_EQ(StartBasis(explicit_level, 2.0).coarse_level(), 3);
+  EXPECT_EQ(StartBasis(explicit_level, 20.0).coarse_level(), 5);
+  EXPECT_EQ(StartBasis(explicit_level, 20.0).max_level(), 10);
+  std::string error;
+  explicit_level.basis.coarse_level = -2;
+  EXPECT_FALSE(explicit_level.IsValid(&error));
+  EXPECT_NE(error.find("coarse_level must be 0..12"), std::string::npos) << error;
+}
+
 TEST(FitTrajectory, NoiselessCompleteClipIsRecovered) {
   const kinematics::Model model = Performer();
   SynthOptions synth;
@@ -60,6 +84,9 @@ TEST(FitTrajectory, NoiselessCompleteClipIsRecovered) {
   const Observations observations = ObservationsOf(model, capture.markers);
   FitOptions options;
   options.prior.lambda = 1e-14;
+  // From the 11 B-splines of level 3, which cannot fit the motion: the loop must add the
+  // wavelets that recover it.
+  options.basis.coarse_level = 3;
   const FitResult result = Fit(model, observations, options);
   const FitErrors errors = ComputeFitErrors(model, observations, *result.trajectory);
   EXPECT_LT(errors.marker_rms_m, 0.1e-3);
@@ -109,6 +136,7 @@ TEST(FitTrajectory, LiftedBasisReachesTheSameMinimum) {
   ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
   const Observations observations = ObservationsOf(model, capture.markers);
   FitOptions options;
+  options.basis.coarse_level = 3;
   options.refinement.max_rounds = 2;  // round 1 adds every level-3 wavelet (the error is large everywhere)
   options.solver.ceres.max_num_iterations = 200;
   options.solver.ceres.function_tolerance = 1e-12;
@@ -132,10 +160,12 @@ TEST(FitTrajectory, RefiningOnTheInitialGuessSavesSolvesNotAccuracy) {
   const kinematics::Model model = Performer();
   const SynthCapture capture = NoisyCapture(model);
   const Observations observations = ObservationsOf(model, capture.markers);
-  FitOptions refined;
-  refined.refinement.refine_initial_guess = true;
+  // From a coarse start, where refining on the initial guess has rounds to save.
   FitOptions plain;
+  plain.basis.coarse_level = 3;
   plain.refinement.refine_initial_guess = false;
+  FitOptions refined = plain;
+  refined.refinement.refine_initial_guess = true;
   const FitResult a = Fit(model, observations, refined);
   const FitResult b = Fit(model, observations, plain);
   // Round 0 already holds wavelets, and the fit needs fewer rounds and Ceres iterations.
@@ -153,13 +183,15 @@ TEST(FitTrajectory, CappedRoundsEndWithAPolishToConvergence) {
   const kinematics::Model model = Performer();
   const SynthCapture capture = NoisyCapture(model);
   const Observations observations = ObservationsOf(model, capture.markers);
+  // From a coarse start, whose first rounds are the ones the cap is for.
   FitOptions full;
+  full.basis.coarse_level = 3;
   full.refinement.round_iterations = 0;
   const FitResult b = Fit(model, observations, full);
   const double rms_b = ComputeFitErrors(model, observations, *b.trajectory).marker_rms_m;
   bool polished = false;
   for (int cap : {1, 2}) {
-    FitOptions capped;
+    FitOptions capped = full;
     capped.refinement.round_iterations = cap;
     const FitResult a = Fit(model, observations, capped);
     ASSERT_GE(a.rounds.size(), 2u);

@@ -45,7 +45,7 @@ class ScriptsTest(unittest.TestCase):
         # Three runs: two that work (fast settings) and one that must fail (--degree=9).
         cls.table = run([PYTHON, os.path.join(SOURCE_DIR, "tools", "compare_solvers.py"),
                          "--wavefit=" + WAVEFIT, "--out=" + cls.cmp, "--capture", capture,
-                         "--flags=--max_rounds=2 --max_level=5 --restarts=2",
+                         "--flags=--max_rounds=2 --coarse_level=3 --max_level=5 --restarts=2",
                          "--set=method=wavelet, sequential, bspline --degree=9"])
 
     @classmethod

@@ -29,7 +29,7 @@
 #include "tools/term_registry.h"
 
 DEFINE_string(method, "wavelet", "wavelet (adaptive B-spline wavelets, the paper's method) | bspline (fixed B-splines at --level) | sequential (per-frame IK baseline).");
-DEFINE_int32(coarse_level, 3, "Coarse level L: V^L holds 2^L + degree B-splines (11 cubic at L = 3).");
+DEFINE_int32(coarse_level, -1, "Coarse level L: V^L holds 2^L + degree B-splines (11 cubic at L = 3), for clips (windows) of up to 5 s, one more per doubling of that; -1: the coarsest level whose knots are at most 0.08 s apart (6 for 5 s).");
 DEFINE_int32(max_level, 8, "Wavelets of levels coarse_level <= j < max_level may be added.");
 DEFINE_string(lambda, "1e-11", "Smoothness weight: lambda/2 * rate * integral of |d^m q/dt^m|^2 dt (physical time, per frame); auto: chosen per clip (per window) from 1e-13 to 1e-11 by cross-validation (--lambda_criterion), reported in report.json lambda_selection.");
 DEFINE_string(lambda_criterion, "held_out_spans", "With --lambda=auto: held_out_spans (cross-validation over held-out 0.2 s spans of one marker, 1 fold of 10) | held_out_samples (interleaved single samples) | gcv (generalised cross-validation).");
@@ -67,7 +67,7 @@ DEFINE_string(quat_order, "xyzw", "xyzw | wxyz: the root quaternion's order in u
 DEFINE_string(body_order, "depth_first", "depth_first | breadth_first: the bodies' order in mjlab_npz (MuJoCo's or Isaac Lab's).");
 DEFINE_bool(calibrate, false, "Calibrate the performer first (as wavefit calibrate: scales and marker offsets, on --calibration_markers or else the fitted clip), write model.urdf, markerset.csv and calibration.json into --out, then fit with the calibrated model.");
 DEFINE_string(calibration_markers, "", "With --calibrate: separate calibration trials (static or range of motion, .c3d/.trc, each used whole; several comma-separated, calibrated in turn: static.trc,rom.trc) instead of the fitted clip.");
-DEFINE_double(window_seconds, 5, "Clips longer than this are fitted in overlapping windows of at most this length, s, stitched C^2 (bounded memory, flat time per frame); 0: one window.");
+DEFINE_double(window_seconds, 10, "Clips longer than this are fitted in overlapping windows of at most this length, s, stitched C^2 (bounded memory, flat time per frame); 0: one window.");
 DEFINE_double(window_overlap_seconds, 1, "Overlap of neighbouring windows, s, over which they are blended; > 0 and < --window_seconds / 2.");
 DEFINE_bool(print_options_hash, false, "Print the hash of the options and input files that report.json keeps as options_hash, and exit (how wavefit batch --resume tells current outputs).");
 DEFINE_string(clean_markers, "", "Also write the capture, all its markers, as TRC to FILE with the label swaps the data-quality report found undone and its outliers removed.");
