@@ -289,6 +289,27 @@ double EstimateGroundHeight(const std::vector<Foot>& feet,
   return Quantile(heights, 0.1);
 }
 
+std::vector<int> HeldStanceFrames(const Foot& foot,
+                                  const ContactPoint& point,
+                                  const StanceInterval& stance,
+                                  int num_frames,
+                                  const std::function<Eigen::Isometry3d(int frame)>& X_WB,
+                                  const Eigen::Vector3d& up,
+                                  double contact_height) {
+  // Relative to the foot's own lowest point, not to the ground: which points bear the weight is
+  // a matter of the foot's tilt (a heel lifting in push-off), which even a coarse starting point
+  // gets about right, while the foot's height above the ground estimate can be centimetres off
+  // there (a capped coarse round on a badly started window), and a stance holding no frames
+  // leaves the foot free to slide in that solve and in every round the fit may keep from it.
+  std::vector<int> held;
+  for (int k = stance.first; k <= stance.last && k < num_frames; ++k) {
+    const Eigen::Isometry3d X = X_WB(k);
+    const double height = up.dot(X * point.p_BP) - point.radius - LowestContactHeight(foot, X, up);
+    if (height <= contact_height) held.push_back(k);
+  }
+  return held;
+}
+
 int FootContactTerm::AddTo(const TermContext& context) const {
   const kinematics::Model& model = *context.model;
   // Body poses at the solve's starting point (the layout holds it before the first evaluation).
@@ -335,19 +356,17 @@ int FootContactTerm::AddTo(const TermContext& context) const {
     const Foot& foot = feet[f];
     for (size_t p = 0; p < foot.points.size(); ++p) {
       const ContactPoint& point = foot.points[p];
-      auto height = [&](int k) { return up.dot(X_WB[k][foot.body] * point.p_BP) - point.radius - *ground; };
       for (const StanceInterval& stance : stances[f]) {
         const std::vector<double>& times = context.observations->times;
         auto offset = [&](int k) -> Eigen::Vector2d {
           return (U * ground_velocity).head<2>() * (times[k] - times[stance.first]);
         };
+        const std::vector<int> held = HeldStanceFrames(
+            foot, point, stance, frames, [&](int k) { return X_WB[k][foot.body]; }, up, options_.contact_height);
         Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-        std::vector<int> held;
-        for (int k = stance.first; k <= stance.last && k < frames; ++k) {
-          if (height(k) > options_.contact_height) continue;
-          held.push_back(k);
-          sum += (U * (X_WB[k][foot.body] * point.p_BP)).head<2>() - offset(k);
-        }
+        for (int k : held) sum += (U * (X_WB[k][foot.body] * point.p_BP)).head<2>() - offset(k);
+        VLOG(2) << "foot_contact: " << foot.link << " point " << p << ", stance frames " << stance.first << "-"
+                << stance.last << ": " << held.size() << " held, ground " << *ground << " m";
         if (held.empty() || (options_.slide_weight == 0 && options_.ground_weight == 0)) continue;
         char name[160];
         std::snprintf(name,

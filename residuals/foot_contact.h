@@ -126,7 +126,8 @@ struct FootContactOptions {
   double ground_weight = 10;  ///< w_g per point and stance frame.
   double floor_weight = 100;  ///< w_p per point and frame.
   /// A stance holds a point only at frames where, at the solve's start, it is within this
-  /// height of the ground (m): a heel lifting off in push-off keeps no anchor.
+  /// height of the foot's lowest contact point (m): a heel lifting off in push-off keeps no
+  /// anchor.
   double contact_height = 0.03;
 
   bool IsValid(std::string* error) const;
@@ -173,6 +174,17 @@ double EstimateGroundHeight(const std::vector<Foot>& feet,
                             const std::vector<std::vector<StanceInterval>>& stances,
                             const std::function<Eigen::Isometry3d(int frame, int body)>& X_WB,
                             const Eigen::Vector3d& up);
+
+/// The frames of `stance` (those below `num_frames`) at which `point` of `foot` bears weight,
+/// given the foot body's poses X_WB(frame): those where the point is within `contact_height` (m)
+/// of the foot's lowest contact point along `up`, whatever the ground's height.
+std::vector<int> HeldStanceFrames(const Foot& foot,
+                                  const ContactPoint& point,
+                                  const StanceInterval& stance,
+                                  int num_frames,
+                                  const std::function<Eigen::Isometry3d(int frame)>& X_WB,
+                                  const Eigen::Vector3d& up,
+                                  double contact_height);
 
 /// Adds the contact residuals. Parameters (TermParameters): "foot_contact/ground_m" (constant
 /// when given), "foot_contact/anchor/LINK/T/P" per stance (T its start, ms) and point P.

@@ -183,6 +183,36 @@ TEST(EstimateGroundHeight, IsALowQuantileOfTheStanceHeightsNotTheMinimum) {
   EXPECT_TRUE(std::isnan(EstimateGroundHeight({foot}, {{}}, X, Eigen::Vector3d::UnitY())));
 }
 
+TEST(HeldStanceFrames, AreTheFramesWhereAPointIsNearTheFootsLowestWhateverItsHeight) {
+  // A 20 cm foot, heel sphere at x = -0.05, toe sphere at x = 0.15 (radius 1 cm), pitched about y
+  // through the heel so that the heel rises from frame 10 on (push-off: rotation about the toe),
+  // the whole foot 12 cm above z = 0 (a fit started centimetres off the ground estimate).
+  Foot foot;
+  foot.body = 0;
+  foot.points = {{Eigen::Vector3d(-0.05, 0, 0), 0.01}, {Eigen::Vector3d(0.15, 0, 0), 0.01}};
+  auto X = [](int frame) {
+    const double pitch = frame < 10 ? 0.0 : 0.05 * (frame - 9);  // rad, heel up
+    Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+    X_WB.linear() = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    // Keep the toe sphere's centre at (0.15, 0, 0.12): rotate about it.
+    X_WB.translation() = Eigen::Vector3d(0.15, 0, 0.12) - X_WB.linear() * Eigen::Vector3d(0.15, 0, 0);
+    return X_WB;
+  };
+  const StanceInterval stance{2, 19};
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  // The heel's height over the toe is 0.2 sin(pitch): within 3.5 cm at pitch 0.15 (frame 12,
+  // 3.0 cm), not at 0.2 (4.0 cm).
+  std::vector<int> heel_expected, toe_expected;
+  for (int k = 2; k <= 19; ++k) {
+    toe_expected.push_back(k);
+    if (k <= 12) heel_expected.push_back(k);
+  }
+  EXPECT_EQ(HeldStanceFrames(foot, foot.points[0], stance, 30, X, up, 0.035), heel_expected);
+  EXPECT_EQ(HeldStanceFrames(foot, foot.points[1], stance, 30, X, up, 0.035), toe_expected);
+  // The stance is clipped to the frames there are.
+  EXPECT_EQ(HeldStanceFrames(foot, foot.points[1], stance, 5, X, up, 0.035), std::vector<int>({2, 3, 4}));
+}
+
 TEST(WorldUp, IsTheAxisNearestTheRootsMeanVertical) {
   EXPECT_EQ(WorldUp({}), Eigen::Vector3d::UnitZ());
   // A performer in a Y-up capture, leaning and turning about y.

@@ -94,8 +94,8 @@ WAVEFIT_REGISTER_TERM(
          {"foot_floor_weight", "100", "Weight of the below-ground penalty at every frame."},
          {"foot_contact_height",
           "0.03",
-          "A contact point is held during a stance only at frames within this height of the "
-          "ground at the solve's start, m."},
+          "A contact point is held during a stance only at frames where, at the solve's start, "
+          "it is within this height of the foot's lowest contact point, m."},
          {"stance_min_ms", "50", "Shortest stance kept by the detection, ms."}},
         &CreateFootContactTerm});
 
