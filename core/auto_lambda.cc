@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 
+#include "basis/lifting.h"
 #include "core/basis_problem.h"
 #include "core/fit_errors.h"
 #include "core/linearized_fit.h"
@@ -23,11 +24,12 @@ double SquaredError(const kinematics::Model& model, const Observations& observat
   return errors.marker_rms_m * errors.marker_rms_m * errors.observations;
 }
 
-// Solves the fit's problem at `lambda` on the trajectory's basis from its coefficients.
+// Solves the fit's problem at `lambda` on the trajectory's basis from the coefficients `start`.
 std::shared_ptr<const BasisTrajectory> Resolve(const kinematics::Model& model,
                                                const Observations& observations,
                                                const FitOptions& options,
                                                const BasisTrajectory& trajectory,
+                                               const Eigen::MatrixXd& start,
                                                double lambda,
                                                std::map<std::string, std::vector<double>>* term_parameters,
                                                SolveSummary* summary) {
@@ -39,8 +41,7 @@ std::shared_ptr<const BasisTrajectory> Resolve(const kinematics::Model& model,
   problem_options.num_threads = options.solver.num_threads;
   residuals::TermParameters parameters;
   for (const auto& [name, values] : *term_parameters) parameters.Block(name, values);
-  BasisProblem problem(
-      model, observations, trajectory.basis(), trajectory.coefficients(), problem_options, &parameters);
+  BasisProblem problem(model, observations, trajectory.basis(), start, problem_options, &parameters);
   problem.AddObservations();
   problem.AddSmoothnessPrior(options.prior.order, lambda);
   problem.AddSmoothnessPrior(1, options.prior.velocity_lambda);
@@ -171,11 +172,10 @@ bool SelectLambda(const kinematics::Model& model,
   } else {
     bases.push_back(aligned(fit.data_hessian + fit.fixed_hessian));
   }
-  std::vector<std::unique_ptr<Llt>> factors;
-  for (size_t f = 0; f < bases.size(); ++f) {
-    factors.push_back(std::make_unique<Llt>());
-    factors.back()->analyzePattern(pattern);
-  }
+  // Every matrix factorised shares the pattern of H: one symbolic analysis (the ordering, most
+  // of a small factorisation's cost) serves every fold at every lambda.
+  Llt factor;
+  factor.analyzePattern(pattern);
   const Eigen::MatrixXd probes =
       held_out ? Eigen::MatrixXd() : RademacherProbes(fit.num_coefficients(), auto_options.probes, auto_options.seed);
   const Eigen::MatrixXd data_probes = held_out ? Eigen::MatrixXd() : Eigen::MatrixXd(fit.data_hessian * probes);
@@ -192,20 +192,20 @@ bool SelectLambda(const kinematics::Model& model,
       Eigen::Map<Eigen::VectorXd>(matrix.valuePtr(), matrix.nonZeros()) =
           Eigen::Map<const Eigen::VectorXd>(bases[f].valuePtr(), bases[f].nonZeros()) +
           lambda * Eigen::Map<const Eigen::VectorXd>(omega.valuePtr(), omega.nonZeros());
-      factors[f]->factorize(matrix);
-      if (factors[f]->info() != Eigen::Success) {
+      factor.factorize(matrix);
+      if (factor.info() != Eigen::Success) {
         point.criterion = std::numeric_limits<double>::infinity();
         break;
       }
       if (held_out) {
         const LinearizedFit::Fold& fold = fit.folds[f];
-        const Eigen::VectorXd delta = -factors[f]->solve(gradient - fold.gradient);
+        const Eigen::VectorXd delta = -factor.solve(gradient - fold.gradient);
         point.criterion += fold.squared_residual + 2 * fold.gradient.dot(delta) + delta.dot(fold.hessian * delta);
       } else {
-        const Eigen::VectorXd step = factors[f]->solve(gradient);
+        const Eigen::VectorXd step = factor.solve(gradient);
         point.rss = SquaredError(model, observations, fit.TrajectoryOf(fit.c - step, model.dof_names()));
         // Hutchinson: tr(H^-1 A) ~ mean over probes z of z^T H^-1 A z (H symmetric).
-        point.trace = (factors[f]->solve(probes).cwiseProduct(data_probes)).sum() / auto_options.probes;
+        point.trace = (factor.solve(probes).cwiseProduct(data_probes)).sum() / auto_options.probes;
         point.criterion = point.trace < n ? n * point.rss / ((n - point.trace) * (n - point.trace))
                                           : std::numeric_limits<double>::infinity();
       }
@@ -266,6 +266,22 @@ bool SelectLambda(const kinematics::Model& model,
     *error = "no lambda of the grid gave a finite cross-validation criterion";
     return false;
   }
+  // The full-data step at the chosen weight: started from it, the exact solve needs a Ceres
+  // iteration or two instead of walking from the default's solution.
+  const Eigen::SparseMatrix<double> full_base = aligned(fit.data_hessian + fit.fixed_hessian);
+  Eigen::Map<Eigen::VectorXd>(matrix.valuePtr(), matrix.nonZeros()) =
+      Eigen::Map<const Eigen::VectorXd>(full_base.valuePtr(), full_base.nonZeros()) +
+      selection->lambda * Eigen::Map<const Eigen::VectorXd>(omega.valuePtr(), omega.nonZeros());
+  factor.factorize(matrix);
+  Eigen::MatrixXd solve_coefficients = trajectory.coefficients();
+  if (factor.info() == Eigen::Success) {
+    const Eigen::VectorXd step = factor.solve(gradient_base + selection->lambda * omega_c);
+    solve_coefficients = fit.TrajectoryOf(fit.c - step, model.dof_names()).coefficients();
+    const basis::LiftedBasis lifted(trajectory.basis());
+    const bool lift = options.basis.lift_complete_levels && !options.compute_jacobian && lifted.lifts();
+    if (lift) solve_coefficients = lifted.FromLifted(solve_coefficients);
+  }
+  selection->predicted_coefficients = std::move(solve_coefficients);
   return true;
 }
 
@@ -304,7 +320,7 @@ bool ApplyAutoLambda(const kinematics::Model& model,
   for (size_t i = 0; i < pieces.size() && !kept; ++i) {
     SolveSummary summary;
     windows.push_back(Resolve(model, pieces[i].observations, options, *pieces[i].trajectory,
-                              selection->windows[i].lambda,
+                              selection->windows[i].predicted_coefficients, selection->windows[i].lambda,
                               &term_parameters, &summary));
     result->iterations += summary.iterations;
     result->solver_seconds += summary.seconds;

@@ -12,9 +12,11 @@
 // forward kinematics at c(lambda), and tr A by Hutchinson's estimator with the same seeded
 // Rademacher probes at every lambda (so the curve is smooth in lambda). The chosen lambda is
 // then solved exactly (Ceres, same basis, from the default solution), unless it is the fit's
-// own. The default criterion is not GCV but cross-validation over held-out spans of 0.2 s
-// (LambdaCriterion): GCV and held-out single samples under-smooth the joints, 0.4 s spans
-// over-smooth them.
+// own. GCV is the default (LambdaCriterion): on synthetic clips (tools/bench/bench_trust.cc,
+// six seeds at three noise levels) it chose as well as ten-fold cross-validation over held-out
+// single samples, and better than held-out spans (which over-smooth the joints where the data
+// are dense: their error is gap filling), at the cost of one factorisation per lambda and
+// without the folds' uncompressed linearisation.
 
 #include <cstdint>
 #include <string>
@@ -48,7 +50,7 @@ bool ParseLambdaCriterion(const std::string& text, LambdaCriterion* criterion);
 std::string LambdaCriterionName(LambdaCriterion criterion);
 
 struct AutoLambdaOptions {
-  LambdaCriterion criterion = LambdaCriterion::kHeldOutSpans;
+  LambdaCriterion criterion = LambdaCriterion::kGcv;
   /// Held-out criteria: the spans (samples) are dealt to `folds` folds and the first
   /// `evaluated_folds` are held out in turn (each then hides 1/folds of the data, so the reduced
   /// fits stay close to the full one at the cost of evaluated_folds factorisations per lambda;
@@ -59,11 +61,13 @@ struct AutoLambdaOptions {
   /// Range of the search, log-spaced at points_per_decade: from the fit's own lambda the search
   /// steps towards lower criterion until it rises, then evaluates the two midpoints around the
   /// minimum (full_grid: every point of the range instead of the walk).
-  double min_lambda = 1e-13;
-  /// The default weight: on synthetic clips (six seeds, three noise levels) the held-out
+  /// Below 3.16e-13 GCV's picks were never better on the synthetic clips and were up to 37 %
+  /// worse in joint error (the grid of the truth fits starts there too).
+  double min_lambda = 3.16e-13;
+  /// The default weight: on synthetic clips (six seeds, three noise levels) the held-out span
   /// criterion's picks above it were worse than the default in eight of nine cases (by up to
-  /// 31 % in joint error), its picks below it better in five of six, so the search only lowers
-  /// the smoothing unless asked.
+  /// 31 % in joint error); GCV searched up to 1e-10 met the targets on the same seeds as below
+  /// it. So the search only lowers the smoothing unless asked.
   double max_lambda = 1e-11;
   int points_per_decade = 2;
   bool full_grid = false;
@@ -78,11 +82,14 @@ struct LambdaSelection {
   double start_time = 0;  ///< s, of the window
   double end_time = 0;
   std::vector<double> lambdas;
-  LambdaCriterion method = LambdaCriterion::kHeldOutSpans;
+  LambdaCriterion method = LambdaCriterion::kGcv;
   std::vector<double> criterion;        ///< V(lambda) or the held-out error, m^2
   std::vector<double> rss_m2;           ///< Squared marker error at each lambda, m^2 (GCV only).
   std::vector<double> effective_parameters;  ///< tr A at each lambda (GCV only).
   double lambda = 0;  ///< The chosen (grid minimum of V).
+  /// The Gauss-Newton step's coefficients at the chosen lambda, c - H(lambda)^-1 g(lambda), in
+  /// the fit's basis (rows its active functions, columns DOFs): where the exact solve starts.
+  Eigen::MatrixXd predicted_coefficients;
 };
 
 struct AutoLambdaResult {

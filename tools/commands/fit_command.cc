@@ -31,8 +31,8 @@
 DEFINE_string(method, "wavelet", "wavelet (adaptive B-spline wavelets, the paper's method) | bspline (fixed B-splines at --level) | sequential (per-frame IK baseline).");
 DEFINE_int32(coarse_level, 3, "Coarse level L: V^L holds 2^L + degree B-splines (11 cubic at L = 3).");
 DEFINE_int32(max_level, 8, "Wavelets of levels coarse_level <= j < max_level may be added.");
-DEFINE_string(lambda, "1e-11", "Smoothness weight: lambda/2 * rate * integral of |d^m q/dt^m|^2 dt (physical time, per frame); auto: chosen per clip (per window) from 1e-13 to 1e-11 by cross-validation (--lambda_criterion), reported in report.json lambda_selection.");
-DEFINE_string(lambda_criterion, "held_out_spans", "With --lambda=auto: held_out_spans (cross-validation over held-out 0.2 s spans of one marker, 1 fold of 10) | held_out_samples (interleaved single samples) | gcv (generalised cross-validation).");
+DEFINE_string(lambda, "1e-11", "Smoothness weight: lambda/2 * rate * integral of |d^m q/dt^m|^2 dt (physical time, per frame); auto: chosen per clip (per window) from 3.16e-13 to 1e-11 by cross-validation (--lambda_criterion), reported in report.json lambda_selection.");
+DEFINE_string(lambda_criterion, "gcv", "With --lambda=auto: gcv (generalised cross-validation, Hutchinson trace) | held_out_spans (cross-validation over held-out 0.2 s spans of one marker, 1 fold of 10) | held_out_samples (interleaved single samples).");
 DEFINE_int32(self_check, 0, "Hide N seeded spans of one marker (0.2-1 s) plus one whole-limb span (0.5 s), refit a copy and report the fill error of the batch fit and of the per-frame IK in report.json self_check (the written fit stays the full-data one); 0: off.");
 DEFINE_bool(uncertainty, false, "Write trajectory_std.csv (per-DOF standard deviation from the Gauss-Newton covariance) and report.json uncertainty (batch methods).");
 DEFINE_double(sigma_threshold_deg, 5, "With --uncertainty: list in report.json the samples of rotational DOFs whose standard deviation exceeds this, deg.");

@@ -1,0 +1,389 @@
+// The numbers behind README "Can I trust this fit?", on seeded synthetic clips of the shipped
+// performer (38 DOF, 41 CMU markers), fitted with wavefit's defaults (the joint soft limits on).
+//
+// --mode=lambda: per seed and noise level (2 s, 60 Hz, occlusion gaps at 0.5 per marker-second),
+// the joint RMS against the truth of fixed-lambda fits on a half-decade grid, and of
+// --lambda=auto for each variant of the selection (--variants), with its chosen lambda and its
+// cost (CPU seconds of selection and re-solve against those of the default fit). A variant
+// meets the issue's targets at a seed when it is within 10 % of the grid's best at all three
+// levels and better than the default at two of them; the last table counts the seeds.
+//
+// --mode=uncertainty: per seed (3 s, 1 mm noise, gaps, one 0.5 s limb dropout) the fraction of
+// joint samples whose truth lies within 2 sigma, sigma in the dropout against outside it, and the
+// cost against the fit.
+//
+// Not run by ctest (minutes of fits); the tests in tests/core assert the targets on fewer seeds.
+
+#include <gflags/gflags.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/auto_lambda.h"
+#include "core/fit.h"
+#include "core/io/marker_matching.h"
+#include "core/model_files.h"
+#include "core/synth.h"
+#include "core/uncertainty.h"
+#include "kinematics/urdf_loader.h"
+#include "residuals/joint_soft_limit.h"
+
+DEFINE_string(mode, "lambda", "lambda | uncertainty");
+DEFINE_string(seeds, "3,5,7,8,11,21", "Synthetic clip seeds, comma-separated.");
+DEFINE_string(noises, "0.5,1,2", "Noise levels, mm (lambda mode).");
+DEFINE_string(variants,
+              "default",
+              "Auto-lambda variants, semicolon-separated, each name=key:value,... with keys criterion "
+              "(held_out_spans|held_out_samples|gcv), folds, evaluated (folds held out), span (s), min, max "
+              "(lambda range), ppd (points per decade); 'default' alone is AutoLambdaOptions().");
+
+DEFINE_bool(per_dof, false, "Uncertainty mode: print each joint's coverage.");
+
+namespace wavefit {
+namespace {
+
+std::vector<double> Numbers(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) out.push_back(std::stod(item));
+  return out;
+}
+
+[[noreturn]] void Die(const std::string& message) {
+  std::fprintf(stderr, "bench_trust: %s\n", message.c_str());
+  std::exit(1);
+}
+
+kinematics::Model Performer() {
+  kinematics::Model model;
+  std::string error;
+  const std::string root = WAVEFIT_SOURCE_DIR;
+  if (!kinematics::LoadUrdf(root + "/configs/models/performer.urdf", &model, &error) ||
+      !core::LoadMarkerSet(root + "/configs/markersets/performer_cmu41.csv", &model, &error)) {
+    Die(error);
+  }
+  return model;
+}
+
+core::Observations ObservationsOf(const kinematics::Model& model, const io::MarkerData& data) {
+  std::vector<std::string> names;
+  for (const auto& marker : model.markers()) names.push_back(marker.name);
+  io::MarkerMatch match;
+  core::Observations observations;
+  std::string error;
+  if (!io::MatchMarkers(data, names, {}, &match, &error) ||
+      !core::MakeObservations(model, data, match, &observations, &error)) {
+    Die(error);
+  }
+  return observations;
+}
+
+core::FitOptions DefaultOptions() {
+  core::FitOptions options;
+  options.terms = {std::make_shared<residuals::JointSoftLimitTerm>(residuals::JointSoftLimitOptions{})};
+  return options;
+}
+
+double JointRmsDeg(const core::Trajectory& trajectory, const core::SynthCapture& capture) {
+  const Eigen::MatrixXd q = trajectory.Evaluate(capture.times, 0);
+  const Eigen::MatrixXd error = (q - capture.truth).rightCols(q.cols() - 6);
+  return std::sqrt(error.squaredNorm() / error.size()) * 180 / M_PI;
+}
+
+// CPU seconds of the process: the machine is shared, so wall time says little about cost.
+double CpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+struct Variant {
+  std::string name;
+  core::AutoLambdaOptions options;
+};
+
+std::vector<Variant> ParseVariants(const std::string& text) {
+  std::vector<Variant> variants;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ';')) {
+    Variant variant;
+    const size_t equals = item.find('=');
+    variant.name = item.substr(0, equals);
+    if (equals != std::string::npos) {
+      std::stringstream pairs(item.substr(equals + 1));
+      std::string pair;
+      while (std::getline(pairs, pair, ',')) {
+        const size_t colon = pair.find(':');
+        if (colon == std::string::npos) Die("variant " + variant.name + ": '" + pair + "' is not key:value");
+        const std::string key = pair.substr(0, colon), value = pair.substr(colon + 1);
+        core::AutoLambdaOptions& o = variant.options;
+        if (key == "criterion") {
+          if (!core::ParseLambdaCriterion(value, &o.criterion)) Die("unknown criterion " + value);
+        } else if (key == "folds") {
+          o.folds = std::stoi(value);
+        } else if (key == "evaluated") {
+          o.evaluated_folds = std::stoi(value);
+        } else if (key == "span") {
+          o.span_s = std::stod(value);
+        } else if (key == "min") {
+          o.min_lambda = std::stod(value);
+        } else if (key == "max") {
+          o.max_lambda = std::stod(value);
+        } else if (key == "ppd") {
+          o.points_per_decade = std::stoi(value);
+        } else {
+          Die("variant " + variant.name + ": unknown key " + key);
+        }
+      }
+    }
+    std::string error;
+    if (!variant.options.IsValid(&error)) Die("variant " + variant.name + ": " + error);
+    variants.push_back(variant);
+  }
+  return variants;
+}
+
+void LambdaMode(const kinematics::Model& model) {
+  const std::vector<double> grid = {3.16e-13, 1e-12, 3.16e-12, 1e-11, 3.16e-11, 1e-10};
+  const std::vector<Variant> variants = ParseVariants(FLAGS_variants);
+  const std::vector<double> noises = Numbers(FLAGS_noises);
+  std::vector<int> seeds_met(variants.size(), 0);
+  std::vector<double> worst_cost(variants.size(), 0), sum_cost(variants.size(), 0);
+  int cases = 0;
+  std::printf("| seed | noise mm | default ° | best fixed ° (λ) |");
+  for (const Variant& v : variants) std::printf(" %s λ | ° | cost × |", v.name.c_str());
+  std::printf("\n|---|---|---|---|");
+  for (size_t i = 0; i < variants.size(); ++i) std::printf("---|---|---|");
+  std::printf("\n");
+  for (double seed_value : Numbers(FLAGS_seeds)) {
+    const uint32_t seed = static_cast<uint32_t>(seed_value);
+    std::vector<int> near(variants.size(), 0), better(variants.size(), 0);
+    for (double noise : noises) {
+      core::SynthOptions synth;
+      synth.duration_s = 2;
+      synth.noise_mm = noise;
+      synth.occlusion_rate = 0.5;
+      synth.seed = seed;
+      core::SynthCapture capture;
+      std::string error;
+      if (!core::SynthesizeCapture(model, synth, &capture, &error)) Die(error);
+      const core::Observations observations = ObservationsOf(model, capture.markers);
+      const core::FitOptions options = DefaultOptions();
+      double best = INFINITY, best_lambda = 0, at_default = INFINITY;
+      core::FitResult default_fit;
+      double default_cpu = 0;
+      for (double lambda : grid) {
+        core::FitOptions fixed = options;
+        fixed.prior.lambda = lambda;
+        core::FitResult fit;
+        const double cpu_start = CpuSeconds();
+        if (!core::FitTrajectory(model, observations, fixed, &fit, &error)) Die(error);
+        if (lambda == options.prior.lambda) default_cpu = CpuSeconds() - cpu_start;
+        const double rms = JointRmsDeg(*fit.trajectory, capture);
+        if (rms < best) {
+          best = rms;
+          best_lambda = lambda;
+        }
+        if (lambda == options.prior.lambda) {
+          at_default = rms;
+          default_fit = fit;
+        }
+      }
+      std::printf("| %u | %.1f | %.3f | %.3f (%.2g) |", seed, noise, at_default, best, best_lambda);
+      for (size_t i = 0; i < variants.size(); ++i) {
+        core::FitResult automatic = default_fit;
+        core::AutoLambdaResult selection;
+        const double cpu_start = CpuSeconds();
+        if (!core::ApplyAutoLambda(model, observations, options, core::WindowOptions{}, variants[i].options,
+                                   &automatic, &selection, &error)) {
+          Die(error);
+        }
+        const double rms = JointRmsDeg(*automatic.trajectory, capture);
+        const double cost = 1 + (CpuSeconds() - cpu_start) / default_cpu;
+        worst_cost[i] = std::max(worst_cost[i], cost);
+        sum_cost[i] += cost;
+        if (rms <= 1.1 * best) ++near[i];
+        if (rms < at_default) ++better[i];
+        std::printf(" %.2g | %.3f | %.2f |", selection.windows[0].lambda, rms, cost);
+      }
+      ++cases;
+      std::printf("\n");
+      std::fflush(stdout);
+    }
+    for (size_t i = 0; i < variants.size(); ++i) {
+      const bool met = near[i] == static_cast<int>(noises.size()) && better[i] >= 2;
+      seeds_met[i] += met ? 1 : 0;
+      std::fprintf(stderr, "seed %u %s: within 10 %% of the best at %d of %zu levels, better than the default at %d%s\n",
+                   seed, variants[i].name.c_str(), near[i], noises.size(), better[i], met ? " (met)" : "");
+    }
+  }
+  const size_t num_seeds = Numbers(FLAGS_seeds).size();
+  std::printf("\n| variant | seeds meeting both targets | mean cost × | worst cost × |\n|---|---|---|---|\n");
+  for (size_t i = 0; i < variants.size(); ++i) {
+    std::printf("| %s | %d of %zu | %.2f | %.2f |\n", variants[i].name.c_str(), seeds_met[i], num_seeds,
+                sum_cost[i] / cases, worst_cost[i]);
+  }
+}
+
+// Raw curves for choosing a criterion: per clip, the truth error of the fixed-lambda fits, of
+// the default fit re-solved on its own basis at each lambda of a quarter-decade grid (what the
+// automatic weight can reach), and each variant's criterion over the same grid. Lines:
+// "fixed seed noise lambda rms", "resolved seed noise lambda rms", "criterion seed noise name
+// lambda value".
+void CurvesMode(const kinematics::Model& model) {
+  const std::vector<double> grid = {3.16e-13, 1e-12, 3.16e-12, 1e-11, 3.16e-11, 1e-10};
+  const std::vector<Variant> variants = ParseVariants(FLAGS_variants);
+  for (double seed_value : Numbers(FLAGS_seeds)) {
+    const uint32_t seed = static_cast<uint32_t>(seed_value);
+    for (double noise : Numbers(FLAGS_noises)) {
+      core::SynthOptions synth;
+      synth.duration_s = 2;
+      synth.noise_mm = noise;
+      synth.occlusion_rate = 0.5;
+      synth.seed = seed;
+      core::SynthCapture capture;
+      std::string error;
+      if (!core::SynthesizeCapture(model, synth, &capture, &error)) Die(error);
+      const core::Observations observations = ObservationsOf(model, capture.markers);
+      const core::FitOptions options = DefaultOptions();
+      core::FitResult default_fit;
+      for (double lambda : grid) {
+        core::FitOptions fixed = options;
+        fixed.prior.lambda = lambda;
+        core::FitResult fit;
+        if (!core::FitTrajectory(model, observations, fixed, &fit, &error)) Die(error);
+        std::printf("fixed %u %.1f %.4g %.5f\n", seed, noise, lambda, JointRmsDeg(*fit.trajectory, capture));
+        if (lambda == options.prior.lambda) default_fit = fit;
+      }
+      for (int i = 0; i <= 12; ++i) {
+        const double lambda = 1e-13 * std::pow(10.0, i / 4.0);
+        core::AutoLambdaOptions one;
+        one.criterion = core::LambdaCriterion::kHeldOutSamples;
+        one.min_lambda = lambda;
+        one.max_lambda = lambda * 1.0001;
+        one.full_grid = true;
+        core::FitResult resolved = default_fit;
+        core::AutoLambdaResult selection;
+        if (!core::ApplyAutoLambda(
+                model, observations, options, core::WindowOptions{}, one, &resolved, &selection, &error)) {
+          Die(error);
+        }
+        std::printf("resolved %u %.1f %.4g %.5f\n", seed, noise, lambda, JointRmsDeg(*resolved.trajectory, capture));
+      }
+      const auto& trajectory = dynamic_cast<const core::BasisTrajectory&>(*default_fit.trajectory);
+      for (const Variant& variant : variants) {
+        core::AutoLambdaOptions full = variant.options;
+        full.min_lambda = 1e-13;
+        full.max_lambda = 1.0001e-10;
+        full.points_per_decade = 4;
+        full.full_grid = true;
+        core::LambdaSelection selection;
+        if (!core::SelectLambda(model, observations, options, trajectory, default_fit.term_parameters, full,
+                                &selection, &error)) {
+          Die(error);
+        }
+        for (size_t i = 0; i < selection.lambdas.size(); ++i) {
+          std::printf("criterion %u %.1f %s %.4g %.8g\n", seed, noise, variant.name.c_str(), selection.lambdas[i],
+                      selection.criterion[i]);
+        }
+      }
+      std::fflush(stdout);
+    }
+  }
+}
+
+void UncertaintyMode(const kinematics::Model& model) {
+  std::printf("| seed | within ±2σ | σ dropout / outside | s mm | cost × |\n|---|---|---|---|---|\n");
+  for (double seed_value : Numbers(FLAGS_seeds)) {
+    const uint32_t seed = static_cast<uint32_t>(seed_value);
+    core::SynthOptions synth;
+    synth.duration_s = 3;
+    synth.noise_mm = 1;
+    synth.occlusion_rate = 0.5;
+    synth.limb_dropouts = 1;
+    synth.dropout_s = 0.5;
+    synth.seed = seed;
+    core::SynthCapture capture;
+    std::string error;
+    if (!core::SynthesizeCapture(model, synth, &capture, &error)) Die(error);
+    const core::Observations observations = ObservationsOf(model, capture.markers);
+    const core::FitOptions options = DefaultOptions();
+    core::FitResult fit;
+    if (!core::FitTrajectory(model, observations, options, &fit, &error)) Die(error);
+    core::UncertaintyOptions uncertainty_options;
+    core::Uncertainty u;
+    if (!core::ComputeUncertainty(model, observations, options, core::WindowOptions{}, fit, capture.times,
+                                  uncertainty_options, &u, &error)) {
+      Die(error);
+    }
+    const Eigen::MatrixXd q = fit.trajectory->Evaluate(capture.times, 0);
+    int inside = 0, total = 0;
+    for (int k = 0; k < q.rows(); ++k) {
+      for (int dof = 6; dof < q.cols(); ++dof) {
+        inside += std::abs(q(k, dof) - capture.truth(k, dof)) <= 2 * u.sigma(k, dof) ? 1 : 0;
+        ++total;
+      }
+    }
+    if (FLAGS_per_dof) {
+      for (int dof = 6; dof < q.cols(); ++dof) {
+        int in = 0;
+        double worst = 0;
+        for (int k = 0; k < q.rows(); ++k) {
+          const double z = std::abs(q(k, dof) - capture.truth(k, dof)) / u.sigma(k, dof);
+          in += z <= 2 ? 1 : 0;
+          worst = std::max(worst, z);
+        }
+        std::fprintf(stderr, "seed %u %s: %.1f %% within 2 sigma, worst %.1f sigma, mean sigma %.3f deg\n", seed,
+                     model.dof_names()[dof].c_str(), 100.0 * in / q.rows(), worst,
+                     u.sigma.col(dof).mean() * 180 / M_PI);
+      }
+    }
+    const nlohmann::json description = nlohmann::json::parse(capture.description_json);
+    const auto& dropout = description["dropouts"][0];
+    const int start = dropout["start"], end = dropout["end"];
+    std::vector<int> dofs;
+    for (const core::SynthLimb& limb : core::FindSynthLimbs(model)) {
+      if (limb.name == dropout["limb"].get<std::string>()) dofs = limb.dofs;
+    }
+    double in_sum = 0, out_sum = 0;
+    int in_count = 0, out_count = 0;
+    const int margin = static_cast<int>(0.5 * observations.rate);
+    for (int k = 0; k < q.rows(); ++k) {
+      for (int dof : dofs) {
+        if (k >= start && k < end) {
+          in_sum += u.sigma(k, dof);
+          ++in_count;
+        } else if (k < start - margin || k >= end + margin) {
+          out_sum += u.sigma(k, dof);
+          ++out_count;
+        }
+      }
+    }
+    std::printf("| %u | %.1f %% | %.1f | %.2f | %.2f |\n", seed, 100.0 * inside / total,
+                (in_sum / std::max(in_count, 1)) / (out_sum / std::max(out_count, 1)), u.residual_sigma_m[0] * 1e3,
+                1 + u.seconds / fit.total_seconds);
+    std::fflush(stdout);
+  }
+}
+
+}  // namespace
+}  // namespace wavefit
+
+int main(int argc, char** argv) {
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  const wavefit::kinematics::Model model = wavefit::Performer();
+  if (FLAGS_mode == "lambda") wavefit::LambdaMode(model);
+  else if (FLAGS_mode == "curves") wavefit::CurvesMode(model);
+  else if (FLAGS_mode == "uncertainty") wavefit::UncertaintyMode(model);
+  else wavefit::Die("--mode must be lambda or uncertainty, got '" + FLAGS_mode + "'");
+  return 0;
+}
