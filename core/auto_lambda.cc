@@ -24,7 +24,8 @@ double SquaredError(const kinematics::Model& model, const Observations& observat
   return errors.marker_rms_m * errors.marker_rms_m * errors.observations;
 }
 
-// Solves the fit's problem at `lambda` on the trajectory's basis from the coefficients `start`.
+// Solves the fit's problem at `lambda` on the trajectory's basis from the coefficients `start`
+// (the Gauss-Newton prediction at `lambda`).
 std::shared_ptr<const BasisTrajectory> Resolve(const kinematics::Model& model,
                                                const Observations& observations,
                                                const FitOptions& options,
@@ -46,7 +47,12 @@ std::shared_ptr<const BasisTrajectory> Resolve(const kinematics::Model& model,
   problem.AddSmoothnessPrior(options.prior.order, lambda);
   problem.AddSmoothnessPrior(1, options.prior.velocity_lambda);
   for (const auto& term : options.terms) problem.AddTerm(*term);
-  problem.Solve(options.solver.ceres, summary);
+  // From the Gauss-Newton prediction one step remains (the linearisation's error): on a
+  // synthetic clip two Ceres iterations from it lowered the cost by 2e-5 relative in all, and
+  // each cost as much as the selection.
+  ceres::Solver::Options solver = options.solver.ceres;
+  solver.max_num_iterations = std::min(solver.max_num_iterations, 1);
+  problem.Solve(solver, summary);
   for (const auto& [name, values] : parameters.values()) (*term_parameters)[name] = values;
   return std::make_shared<const BasisTrajectory>(problem.trajectory());
 }

@@ -75,15 +75,28 @@ void Evaluate(ceres::Problem* problem,
   problem->Evaluate(options, &half_squared, nullptr, &g, &crs);
   if (cost != nullptr) *cost = half_squared;
   const auto t1 = std::chrono::steady_clock::now();
-  // J^T J accumulated row by row into a dense scratch (rows have a few hundred nonzeros at
-  // most): several times faster than Eigen's sparse product here.
+  // J^T J accumulated into a dense scratch, one dense product per run of rows with the same
+  // columns (the rows of a residual block, often of several): the product vectorises, and only
+  // its result is scattered, where a row-by-row accumulation scattered every multiply. Several
+  // times faster than Eigen's sparse product here too.
+  using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   scratch->setZero(num_coefficients, num_coefficients);
-  for (int row = 0; row < crs.num_rows; ++row) {
-    for (int i = crs.rows[row]; i < crs.rows[row + 1]; ++i) {
-      const double v = crs.values[i];
-      if (v == 0) continue;  // e.g. the soft limits away from the limits
-      double* column = scratch->data() + static_cast<Eigen::Index>(crs.cols[i]) * num_coefficients;
-      for (int j = crs.rows[row]; j < crs.rows[row + 1]; ++j) column[crs.cols[j]] += v * crs.values[j];
+  Eigen::MatrixXd product;
+  for (int row = 0; row < crs.num_rows;) {
+    const int begin = crs.rows[row];
+    const int width = crs.rows[row + 1] - begin;
+    int end = row + 1;
+    while (end < crs.num_rows && crs.rows[end + 1] - crs.rows[end] == width &&
+           std::equal(crs.cols.begin() + begin, crs.cols.begin() + begin + width, crs.cols.begin() + crs.rows[end])) {
+      ++end;
+    }
+    const Eigen::Map<const RowBlock> block(crs.values.data() + begin, end - row, width);
+    row = end;
+    if (width == 0 || block.isZero(0.0)) continue;  // e.g. the soft limits away from the limits
+    product.noalias() = block.transpose() * block;
+    for (int a = 0; a < width; ++a) {
+      double* column = scratch->data() + static_cast<Eigen::Index>(crs.cols[begin + a]) * num_coefficients;
+      for (int b = 0; b < width; ++b) column[crs.cols[begin + b]] += product(b, a);
     }
   }
   VLOG(1) << "evaluate " << crs.num_rows << " rows, " << crs.values.size() << " nonzeros: "

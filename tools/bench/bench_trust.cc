@@ -10,7 +10,7 @@
 //
 // --mode=uncertainty: per seed (3 s, 1 mm noise, gaps, one 0.5 s limb dropout) the fraction of
 // joint samples whose truth lies within 2 sigma, sigma in the dropout against outside it, and the
-// cost against the fit.
+// fit with the uncertainty against the fit alone, in CPU seconds.
 //
 // Not run by ctest (minutes of fits); the tests in tests/core assert the targets on fewer seeds.
 
@@ -318,13 +318,17 @@ void UncertaintyMode(const kinematics::Model& model) {
     const core::Observations observations = ObservationsOf(model, capture.markers);
     const core::FitOptions options = DefaultOptions();
     core::FitResult fit;
+    const double fit_start = CpuSeconds();
     if (!core::FitTrajectory(model, observations, options, &fit, &error)) Die(error);
+    const double fit_cpu = CpuSeconds() - fit_start;
     core::UncertaintyOptions uncertainty_options;
     core::Uncertainty u;
+    const double uncertainty_start = CpuSeconds();
     if (!core::ComputeUncertainty(model, observations, options, core::WindowOptions{}, fit, capture.times,
                                   uncertainty_options, &u, &error)) {
       Die(error);
     }
+    const double uncertainty_cpu = CpuSeconds() - uncertainty_start;
     const Eigen::MatrixXd q = fit.trajectory->Evaluate(capture.times, 0);
     int inside = 0, total = 0;
     for (int k = 0; k < q.rows(); ++k) {
@@ -370,7 +374,7 @@ void UncertaintyMode(const kinematics::Model& model) {
     }
     std::printf("| %u | %.1f %% | %.1f | %.2f | %.2f |\n", seed, 100.0 * inside / total,
                 (in_sum / std::max(in_count, 1)) / (out_sum / std::max(out_count, 1)), u.residual_sigma_m[0] * 1e3,
-                1 + u.seconds / fit.total_seconds);
+                1 + uncertainty_cpu / fit_cpu);
     std::fflush(stdout);
   }
 }
