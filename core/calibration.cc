@@ -112,6 +112,93 @@ void MarkerErrors(const kinematics::Model& model,
   }
 }
 
+// Frames of `observations` with at least 3 markers, evenly thinned to max_frames (indices).
+std::vector<int> CalibrationFrames(const Observations& observations, int max_frames) {
+  std::vector<int> candidates, frames;
+  for (int k = 0; k < observations.num_frames(); ++k) {
+    if (observations.frame_begin[k + 1] - observations.frame_begin[k] >= 3) candidates.push_back(k);
+  }
+  const int n = std::min<int>(max_frames, static_cast<int>(candidates.size()));
+  for (int i = 0; i < n; ++i) {
+    const size_t index =
+        n == 1 ? 0 : static_cast<size_t>(std::llround(static_cast<double>(i) * (candidates.size() - 1) / (n - 1)));
+    frames.push_back(candidates[index]);
+  }
+  return frames;
+}
+
+// The given frames of `observations` as their own observations, frame numbers from 0.
+Observations SubsetOfFrames(const Observations& observations, const std::vector<int>& frames) {
+  Observations sub;
+  sub.rate = observations.rate;
+  sub.num_model_markers = observations.num_model_markers;
+  sub.frame_begin.push_back(0);
+  for (int k : frames) {
+    sub.times.push_back(observations.times[k]);
+    for (int i = observations.frame_begin[k]; i < observations.frame_begin[k + 1]; ++i) {
+      Observation o = observations.list[i];
+      o.frame = static_cast<int>(sub.times.size()) - 1;
+      sub.list.push_back(o);
+    }
+    sub.frame_begin.push_back(static_cast<int>(sub.list.size()));
+  }
+  return sub;
+}
+
+// One frame of a standing trial: each marker at its mean over `sub` in the frame of the base at
+// `poses` (a standing subject may still sway or step), placed with the base pose of the middle
+// frame, and that frame's pose.
+void AverageStandingFrame(const kinematics::Model& model,
+                          const Observations& sub,
+                          const std::vector<Eigen::VectorXd>& poses,
+                          Observations* one,
+                          Eigen::VectorXd* pose) {
+  const int num_frames = sub.num_frames();
+  std::vector<Eigen::Vector3d> sum(model.num_markers(), Eigen::Vector3d::Zero());
+  std::vector<int> count(model.num_markers(), 0);
+  std::vector<Eigen::Isometry3d> X_WR(num_frames);
+  for (int k = 0; k < num_frames; ++k) {
+    X_WR[k] = kinematics::BasePose(poses[k].head<3>(), poses[k].segment<3>(3));
+  }
+  for (const Observation& o : sub.list) {
+    sum[o.marker] += X_WR[o.frame].inverse() * o.y_W;
+    count[o.marker]++;
+  }
+  *one = Observations();
+  one->rate = sub.rate;
+  one->num_model_markers = sub.num_model_markers;
+  one->times = {sub.times[num_frames / 2]};
+  one->frame_begin = {0};
+  for (int j = 0; j < model.num_markers(); ++j) {
+    if (count[j] == 0) continue;
+    Observation o;
+    o.frame = 0;
+    o.marker = j;
+    o.y_W = X_WR[num_frames / 2] * (sum[j] / count[j]);
+    one->list.push_back(o);
+  }
+  one->frame_begin.push_back(static_cast<int>(one->list.size()));
+  *pose = poses[num_frames / 2];
+}
+
+bool CheckObservations(const kinematics::Model& model,
+                       const Observations& observations,
+                       const std::string& what,
+                       std::string* error) {
+  if (observations.num_model_markers != model.num_markers() ||
+      static_cast<int>(observations.frame_begin.size()) != observations.num_frames() + 1) {
+    *error = what + " observations do not belong to this model's marker set";
+    return false;
+  }
+  for (const Observation& o : observations.list) {
+    if (o.marker < 0 || o.marker >= model.num_markers() || !o.y_W.allFinite()) {
+      *error = what + " observations hold a bad marker index or a non-finite position";
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 bool CalibrationOptions::IsValid(std::string* error) const {
@@ -129,6 +216,9 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return fail("static_offset_stiffness must be >= 0");
   }
   if (!(pose_stiffness >= 0) || !std::isfinite(pose_stiffness)) return fail("pose_stiffness must be >= 0");
+  if (!(neutral_pose_stiffness >= 0) || !std::isfinite(neutral_pose_stiffness)) {
+    return fail("neutral_pose_stiffness must be >= 0");
+  }
   if (!(min_scale > 0 && min_scale <= 1 && max_scale >= 1 && std::isfinite(max_scale))) {
     return fail("scale bounds must satisfy 0 < min_scale <= 1 <= max_scale");
   }
@@ -143,49 +233,30 @@ bool Calibrate(const kinematics::Model& model,
                const CalibrationOptions& options,
                CalibrationResult* result,
                std::string* error) {
+  return Calibrate(model, observations, Observations(), options, result, error);
+}
+
+bool Calibrate(const kinematics::Model& model,
+               const Observations& observations,
+               const Observations& neutral,
+               const CalibrationOptions& options,
+               CalibrationResult* result,
+               std::string* error) {
   const auto start = std::chrono::steady_clock::now();
   if (!options.IsValid(error)) return false;
-  if (observations.num_model_markers != model.num_markers() ||
-      static_cast<int>(observations.frame_begin.size()) != observations.num_frames() + 1) {
-    *error = "calibration observations do not belong to this model's marker set";
-    return false;
-  }
-  for (const Observation& o : observations.list) {
-    if (o.marker < 0 || o.marker >= model.num_markers() || !o.y_W.allFinite()) {
-      *error = "calibration observations hold a bad marker index or a non-finite position";
-      return false;
-    }
-  }
+  if (!CheckObservations(model, observations, "calibration", error)) return false;
+  const bool has_neutral = neutral.num_frames() > 0;
+  if (has_neutral && !CheckObservations(model, neutral, "neutral-trial", error)) return false;
   *result = CalibrationResult();
 
   // Calibration frames: those with at least 3 markers, evenly thinned to max_frames.
-  std::vector<int> candidates;
-  for (int k = 0; k < observations.num_frames(); ++k) {
-    if (observations.frame_begin[k + 1] - observations.frame_begin[k] >= 3) candidates.push_back(k);
-  }
-  if (candidates.empty()) {
+  result->frames = CalibrationFrames(observations, options.max_frames);
+  if (result->frames.empty()) {
     *error = "no calibration frame has 3 visible markers";
     return false;
   }
-  const int num_frames = std::min<int>(options.max_frames, static_cast<int>(candidates.size()));
-  for (int i = 0; i < num_frames; ++i) {
-    const size_t index = num_frames == 1 ? 0 : static_cast<size_t>(
-        std::llround(static_cast<double>(i) * (candidates.size() - 1) / (num_frames - 1)));
-    result->frames.push_back(candidates[index]);
-  }
-  Observations sub;
-  sub.rate = observations.rate;
-  sub.num_model_markers = observations.num_model_markers;
-  sub.frame_begin.push_back(0);
-  for (int k : result->frames) {
-    sub.times.push_back(observations.times[k]);
-    for (int i = observations.frame_begin[k]; i < observations.frame_begin[k + 1]; ++i) {
-      Observation o = observations.list[i];
-      o.frame = static_cast<int>(sub.times.size()) - 1;
-      sub.list.push_back(o);
-    }
-    sub.frame_begin.push_back(static_cast<int>(sub.list.size()));
-  }
+  const int num_frames = static_cast<int>(result->frames.size());
+  Observations sub = SubsetOfFrames(observations, result->frames);
   result->observations = static_cast<int>(sub.list.size());
 
   // Start: per-frame IK with the model as given.
@@ -235,37 +306,37 @@ bool Calibrate(const kinematics::Model& model,
   }
   const kinematics::Model& base = result->static_trial ? scaled : model;
   if (result->static_trial) {
-    // One frame: each marker at its mean over the trial in the frame of the base (a standing
-    // subject may still sway or step), placed with the base pose of the middle frame.
-    std::vector<Eigen::Vector3d> sum(model.num_markers(), Eigen::Vector3d::Zero());
-    std::vector<int> count(model.num_markers(), 0);
-    std::vector<Eigen::Isometry3d> X_WR(num_frames);
-    for (int k = 0; k < num_frames; ++k) {
-      X_WR[k] = kinematics::BasePose(poses[k].head<3>(), poses[k].segment<3>(3));
-    }
-    for (const Observation& o : sub.list) {
-      sum[o.marker] += X_WR[o.frame].inverse() * o.y_W;
-      count[o.marker]++;
-    }
-    for (int j = 0; j < model.num_markers(); ++j) {
-      if (count[j] > 0) sum[j] = X_WR[num_frames / 2] * (sum[j] / count[j]) * count[j];
-    }
     Observations one;
-    one.rate = sub.rate;
-    one.num_model_markers = sub.num_model_markers;
-    one.times = {sub.times[num_frames / 2]};
-    one.frame_begin = {0};
-    for (int j = 0; j < model.num_markers(); ++j) {
-      if (count[j] == 0) continue;
-      Observation o;
-      o.frame = 0;
-      o.marker = j;
-      o.y_W = sum[j] / count[j];
-      one.list.push_back(o);
-    }
-    one.frame_begin.push_back(static_cast<int>(one.list.size()));
-    poses = {poses[num_frames / 2]};
+    Eigen::VectorXd pose;
+    AverageStandingFrame(model, sub, poses, &one, &pose);
+    poses = {pose};
     sub = std::move(one);
+  }
+  // The neutral trial: one averaged frame more, its pose held towards the standing pose below.
+  int neutral_frame = -1;
+  if (has_neutral) {
+    const std::vector<int> frames = CalibrationFrames(neutral, options.max_frames);
+    if (frames.empty()) {
+      *error = "no neutral-trial frame has 3 visible markers";
+      return false;
+    }
+    const Observations neutral_sub = SubsetOfFrames(neutral, frames);
+    FrameIkResult ik;
+    if (!SolveFrameIk(base, neutral_sub, options.ik, &ik, error)) return false;
+    std::vector<Eigen::VectorXd> neutral_poses;
+    for (int k = 0; k < neutral_sub.num_frames(); ++k) neutral_poses.push_back(ik.poses.row(k).transpose());
+    Observations one;
+    Eigen::VectorXd pose;
+    AverageStandingFrame(base, neutral_sub, neutral_poses, &one, &pose);
+    neutral_frame = sub.num_frames();
+    // Frame times only order the frames here.
+    sub.times.push_back(sub.times.back() + 1);
+    for (Observation o : one.list) {
+      o.frame = neutral_frame;
+      sub.list.push_back(o);
+    }
+    sub.frame_begin.push_back(static_cast<int>(sub.list.size()));
+    poses.push_back(pose);
   }
   const int num_solve_frames = static_cast<int>(poses.size());
   std::vector<double> marker_rms_before;
@@ -311,17 +382,18 @@ bool Calibrate(const kinematics::Model& model,
       problem.SetParameterUpperBound(q, dof, limits.upper);
     }
   }
-  if (options.pose_stiffness > 0 && base.num_joints() > 0) {
+  if (base.num_joints() > 0) {
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(base.num_joints(), base.num_dofs());
     Eigen::VectorXd standing = Eigen::VectorXd::Zero(base.num_dofs());
     for (int dof = 6; dof < base.num_dofs(); ++dof) {
-      A(dof - 6, dof) = options.pose_stiffness;
+      A(dof - 6, dof) = 1;
       const auto& limits = base.dof_limits(dof);
       if (limits.has_position) standing[dof] = std::clamp(0.0, limits.lower, limits.upper);
     }
     for (int k = 0; k < num_solve_frames; ++k) {
-      if (problem.HasParameterBlock(poses[k].data())) {
-        problem.AddResidualBlock(new ceres::NormalPrior(A, standing), nullptr, poses[k].data());
+      const double stiffness = k == neutral_frame ? options.neutral_pose_stiffness : options.pose_stiffness;
+      if (stiffness > 0 && problem.HasParameterBlock(poses[k].data())) {
+        problem.AddResidualBlock(new ceres::NormalPrior(stiffness * A, standing), nullptr, poses[k].data());
       }
     }
   }

@@ -56,6 +56,11 @@ struct CalibrationOptions {
   /// solved as one frame (each marker at its mean position), with every offset stiffness at least
   /// static_offset_stiffness, so the offsets stay put and the marker distances set the scales.
   bool detect_static = true;
+  /// Prior of the neutral trial's joint DOFs towards the standing pose (see the Calibrate
+  /// overload with a neutral trial), metres per radian (or per metre), >= 0. Weak against its
+  /// markers (a standing subject's knees a few degrees bent move the shank markers by centimetres),
+  /// it decides what the moving frames leave open, whatever its size.
+  double neutral_pose_stiffness = 0.1;
   double static_joint_range_rad = 0.1;  ///< About 6 degrees (IK noise on a standing trial: 2-4), > 0.
   double static_offset_stiffness = 1.0;  ///< >= 0.
   int max_iterations = 200;       ///< Of the joint solve.
@@ -110,6 +115,21 @@ struct CalibrationResult {
 /// options, observations that do not belong to the model, or no frame with 3 visible markers.
 bool Calibrate(const kinematics::Model& model,
                const Observations& observations,
+               const CalibrationOptions& options,
+               CalibrationResult* result,
+               std::string* error);
+
+/// The same, solved together with `neutral`, a standing static trial of the same subject in the
+/// neutral pose (empty: none, as above): its frames are averaged into one (each marker at its mean
+/// in the base frame) whose joint DOFs are held towards the standing pose (0 clamped into the
+/// limits) by neutral_pose_stiffness. This is the convention OpenSim's Scale tool places markers
+/// by: what the moving frames cannot tell (a head band turned about the neck with the neck turned
+/// back in every frame) is taken from the neutral pose. result->frames are of `observations`.
+/// @returns false as above, or when `neutral` is not empty and does not belong to the model or
+/// has no frame with 3 visible markers.
+bool Calibrate(const kinematics::Model& model,
+               const Observations& observations,
+               const Observations& neutral,
                const CalibrationOptions& options,
                CalibrationResult* result,
                std::string* error);

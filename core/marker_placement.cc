@@ -155,10 +155,27 @@ bool PlaceMarkers(const kinematics::Model& model,
                   kinematics::Model* placed,
                   MarkerPlacementResult* result,
                   std::string* error) {
+  return PlaceMarkers(model, estimated, observations, Observations(), options, placed, result, error);
+}
+
+bool PlaceMarkers(const kinematics::Model& model,
+                  const std::vector<std::string>& estimated,
+                  const Observations& observations,
+                  const Observations& neutral,
+                  const MarkerPlacementOptions& options,
+                  kinematics::Model* placed,
+                  MarkerPlacementResult* result,
+                  std::string* error) {
   if (!options.IsValid(error)) return false;
   if (observations.num_model_markers != model.num_markers() ||
       static_cast<int>(observations.frame_begin.size()) != observations.num_frames() + 1) {
     *error = "observations do not belong to this model's marker set";
+    return false;
+  }
+  if (neutral.num_frames() > 0 &&
+      (neutral.num_model_markers != model.num_markers() ||
+       static_cast<int>(neutral.frame_begin.size()) != neutral.num_frames() + 1)) {
+    *error = "neutral-trial observations do not belong to this model's marker set";
     return false;
   }
   std::vector<bool> unknown(model.num_markers(), false);
@@ -206,6 +223,9 @@ bool PlaceMarkers(const kinematics::Model& model,
   if (!kinematics::SetMarkerStiffnesses(stiffness, &current, error)) return false;
   CalibrationOptions calibration = options.calibration;
   calibration.max_frames = sub.num_frames();
+  // The neutral trial decides the turns the motion leaves open; a pose prior on the moving frames
+  // as well would pull them towards the moving trial's mean pose instead.
+  if (neutral.num_frames() > 0) calibration.pose_stiffness = 0;
   // Each round starts from a fresh per-frame IK (restarts with a new seed) on the offsets so far:
   // a pose branch picked while the offsets were far off is left for a better one. A marker that
   // still fits far worse than the others is taken back to its start, so its limb is found again
@@ -215,7 +235,7 @@ bool PlaceMarkers(const kinematics::Model& model,
   for (int round = 0; round < options.rounds; ++round) {
     calibration.ik.seed = options.calibration.ik.seed + static_cast<uint32_t>(round);
     CalibrationResult calibrated;
-    if (!Calibrate(current, sub, calibration, &calibrated, error)) return false;
+    if (!Calibrate(current, sub, neutral, calibration, &calibrated, error)) return false;
     if (!ApplyCalibration(calibrated, &current, error)) return false;
     ++result->rounds;
     const bool improved = calibrated.rms_after_m < best_rms;

@@ -77,6 +77,24 @@ bool PlaceMarkers(const kinematics::Model& model,
                   MarkerPlacementResult* result,
                   std::string* error);
 
+/// The same with `neutral`, a standing static trial of the subject in the neutral pose (empty:
+/// none), solved with each joint solve (core::Calibrate with a neutral trial): the motion places
+/// each marker up to a turn about a joint axis taken back by the joint angle in every frame (head
+/// band and neck, wrist bar and pronation, one hand marker and the wrist, nearly so a foot and its
+/// ankle); the neutral pose decides that turn, as OpenSim's Scale tool places markers in it, and
+/// calibration.pose_stiffness is not used. The joint angles found on other trials are then
+/// relative to the subject's standing pose: a joint the subject holds 2 degrees off neutral there
+/// is 2 degrees off in every fit, where the motion cannot tell.
+/// @returns false as above, or naming a neutral trial that does not belong to the model.
+bool PlaceMarkers(const kinematics::Model& model,
+                  const std::vector<std::string>& estimated,
+                  const Observations& observations,
+                  const Observations& neutral,
+                  const MarkerPlacementOptions& options,
+                  kinematics::Model* placed,
+                  MarkerPlacementResult* result,
+                  std::string* error);
+
 /// The marker-set CSV text (`marker,link,x,y,z,weight,stiffness`, offsets in the body frame of
 /// the link named, at the file geometry: divided by the body scales, so the same --scale and
 /// --link_scales give the same markers back), `comment` as leading '#' lines.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -91,6 +92,96 @@ TEST(PlaceMarkers, RecoversTheOffsetsOfALinksOnlySetFromAMovingTrial) {
     // Scales were not estimated.
     for (double s : result.calibration.joint_scales) EXPECT_EQ(s, 1.0);
   }
+}
+
+// Sequential fit of `capture` with `model`: joint RMS over all joint DOFs (deg), and per DOF the
+// mean error (deg), a constant offset left by a misplaced marker.
+double FitJointRmsDeg(const kinematics::Model& model, const SynthCapture& capture, Eigen::VectorXd* mean_error_deg) {
+  const Observations observations = testing::ObservationsOf(model, capture.markers);
+  FitOptions options;
+  options.method = Method::kSequential;
+  FitResult fit;
+  std::string error;
+  EXPECT_TRUE(FitTrajectory(model, observations, options, &fit, &error)) << error;
+  const Eigen::MatrixXd q = fit.trajectory->Evaluate(capture.times, 0);
+  const Eigen::MatrixXd e = (q - capture.truth).rightCols(q.cols() - 6);
+  if (mean_error_deg) *mean_error_deg = e.colwise().mean().transpose() * 180 / M_PI;
+  return testing::JointRmsDeg(*fit.trajectory, capture);
+}
+
+// A 2 s standing trial at 30 Hz (1 mm noise) in the model's neutral pose (joint angles 0 clamped
+// into the limits), facing another way than the moving trial.
+Observations NeutralTrial(const kinematics::Model& truth, uint32_t seed) {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(truth.num_dofs());
+  q[2] = 0.4;
+  q[5] = 0.93;
+  for (int dof = 6; dof < truth.num_dofs(); ++dof) {
+    const auto& limits = truth.dof_limits(dof);
+    if (limits.has_position) q[dof] = std::clamp(0.0, limits.lower, limits.upper);
+  }
+  std::vector<double> times;
+  for (int k = 0; k <= 60; ++k) times.push_back(k / 30.0);
+  const Eigen::MatrixXd pose = q.transpose().replicate(static_cast<int>(times.size()), 1);
+  SynthOptions options;
+  options.noise_mm = 1;
+  options.seed = seed;
+  SynthCapture capture;
+  std::string error;
+  EXPECT_TRUE(SynthesizeFromTrajectory(truth, times, pose, options, &capture, &error)) << error;
+  return testing::ObservationsOf(truth, capture.markers);
+}
+
+// Markers that can turn about a joint axis with the joint turned back in every frame (head band and
+// neck, wrist bar and pronation, the one hand marker and the wrist) leave constant joint-angle
+// errors that the moving trial cannot see; a standing trial in the neutral pose decides them.
+TEST(PlaceMarkers, WithANeutralTrialTheFitIsWithin1Point2TimesTheTrueModel) {
+  for (uint32_t seed : {5u, 12u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const Trial trial = MovingTrial(seed);
+    const Observations neutral = NeutralTrial(trial.truth, seed + 1000);
+    std::vector<std::string> links_only;
+    const kinematics::Model start = LoadPerformer(LinksOnlyCmuSet(), &links_only);
+    kinematics::Model placed;
+    MarkerPlacementResult result;
+    std::string error;
+    ASSERT_TRUE(PlaceMarkers(start, links_only, trial.observations, neutral, MarkerPlacementOptions(), &placed, &result,
+                             &error))
+        << error;
+    int within_1cm = 0;
+    for (int j = 0; j < placed.num_markers(); ++j) {
+      within_1cm += (placed.markers()[j].p_BM - trial.truth.markers()[j].p_BM).norm() < 0.01;
+    }
+    EXPECT_GE(within_1cm, 37) << "of 41 within 1 cm";
+    Eigen::VectorXd mean_true, mean_placed;
+    const double rms_true = FitJointRmsDeg(trial.truth, trial.capture, &mean_true);
+    const double rms_placed = FitJointRmsDeg(placed, trial.capture, &mean_placed);
+    std::printf("seed %u: %d of 41 offsets within 1 cm, joint RMS %.3f deg (true model %.3f deg, %.2f times)\n", seed,
+                within_1cm, rms_placed, rms_true, rms_placed / rms_true);
+    EXPECT_LT(rms_placed, 1.2 * rms_true);
+    // No joint is left with a constant error of a degree (the neck and pronation were, without).
+    EXPECT_LT(mean_placed.cwiseAbs().maxCoeff(), 1.0);
+  }
+}
+
+TEST(PlaceMarkers, ANeutralTrialNotOfTheModelIsAnError) {
+  const Trial trial = MovingTrial(5);
+  std::vector<std::string> links_only;
+  const kinematics::Model start = LoadPerformer(LinksOnlyCmuSet(), &links_only);
+  Observations neutral = NeutralTrial(trial.truth, 1);
+  neutral.num_model_markers = 3;
+  kinematics::Model placed;
+  MarkerPlacementResult result;
+  std::string error;
+  MarkerPlacementOptions quick;
+  quick.rounds = 1;
+  quick.max_frames = 20;
+  EXPECT_FALSE(PlaceMarkers(start, links_only, trial.observations, neutral, quick, &placed, &result, &error));
+  EXPECT_EQ(error, "neutral-trial observations do not belong to this model's marker set");
+  neutral = NeutralTrial(trial.truth, 1);
+  for (int k = 0; k < neutral.num_frames(); ++k) neutral.frame_begin[k + 1] = 0;
+  neutral.list.clear();
+  EXPECT_FALSE(PlaceMarkers(start, links_only, trial.observations, neutral, quick, &placed, &result, &error));
+  EXPECT_EQ(error, "no neutral-trial frame has 3 visible markers");
 }
 
 TEST(PlaceMarkers, GivenOffsetsStayNearAndTheReportNamesEveryMarker) {

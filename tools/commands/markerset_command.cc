@@ -26,7 +26,8 @@ DEFINE_string(report, "", "markerset: report JSON (default: --out with .csv repl
 DEFINE_int32(placement_frames, 150, "markerset: frames of the trial used (evenly spread).");
 DEFINE_int32(placement_alternations, 1, "markerset: passes of per-frame IK and offset re-estimate before the joint solve.");
 DEFINE_int32(placement_rounds, 6, "markerset: joint solves of poses and offsets, each from a fresh per-frame IK (stops early when the RMS settles).");
-DEFINE_double(placement_pose_stiffness, 3e-3, "markerset: weak prior of the joint angles towards a standing pose in the joint solve, m/rad (decides the offsets the motion cannot).");
+DEFINE_double(placement_pose_stiffness, 3e-3, "markerset: without --neutral, weak prior of the joint angles towards a standing pose in the joint solve, m/rad (decides the offsets the motion cannot, towards the trial's mean pose).");
+DEFINE_string(neutral, "", "markerset: a standing static trial of the subject in the model's neutral pose (.c3d/.trc), solved with the moving trial: it decides the offsets the motion cannot (head band about the neck, wrist bar about the forearm), as OpenSim's Scale tool; --placement_pose_stiffness is then not used.");
 DEFINE_double(estimated_stiffness, 0.01, "markerset: stiffness of the weak prior on the estimated offsets in the joint solve (see --offset_stiffness).");
 
 namespace wavefit::tools {
@@ -139,10 +140,16 @@ int RunMarkerset(const std::vector<std::string>& args) {
   if (!LoadObservationsFromFlags(kName, FLAGS_markers, FLAGS_start, FLAGS_end, model, &observations, &error)) {
     return Fail(kName, error);
   }
+  core::Observations neutral;
+  if (!FLAGS_neutral.empty() &&
+      !LoadObservationsFromFlags(kName, FLAGS_neutral, 0, -1, model, &neutral, &error)) {
+    return Fail(kName, error);
+  }
   kinematics::Model placed;
   core::MarkerPlacementResult result;
-  if (!core::PlaceMarkers(model, estimated, observations, options, &placed, &result, &error)) {
-    return Fail(kName, FLAGS_markers + ": " + error);
+  if (!core::PlaceMarkers(model, estimated, observations, neutral, options, &placed, &result, &error)) {
+    const bool neutral_error = error.find("neutral-trial") != std::string::npos;
+    return Fail(kName, (neutral_error ? FLAGS_neutral : FLAGS_markers) + ": " + error);
   }
   for (const core::PlacedMarker& m : result.markers) {
     if (m.estimated && m.observations == 0) {
@@ -154,9 +161,9 @@ int RunMarkerset(const std::vector<std::string>& args) {
   char comment[512];
   std::snprintf(comment, sizeof(comment),
                 "Marker set for %s: %zu of %d offsets estimated by wavefit markerset from %s (%d frames, marker RMS "
-                "%.2f mm).\nMetres, in the frame of the body of each link, at the file geometry of the model.",
+                "%.2f mm)%s%s.\nMetres, in the frame of the body of each link, at the file geometry of the model.",
                 FLAGS_model.c_str(), estimated.size(), placed.num_markers(), FLAGS_markers.c_str(), result.frames,
-                result.rms_m * 1e3);
+                result.rms_m * 1e3, FLAGS_neutral.empty() ? "" : " with the neutral pose of ", FLAGS_neutral.c_str());
   if (!core::WriteMarkerPlacement(placed, result, FLAGS_out, report, comment, &error)) return Fail(kName, error);
 
   std::fprintf(stderr, "%-16s %-14s %8s %8s %8s %10s %8s\n", "marker", "link", "x", "y", "z", "bone_mm", "rms_mm");
@@ -175,7 +182,7 @@ int RunMarkerset(const std::vector<std::string>& args) {
 WAVEFIT_REGISTER_COMMAND(markerset, Command{
     "markerset",
     "Estimate the marker offsets a marker set leaves empty (only the link known) from a moving trial; writes a marker set and a report.",
-    "--markers=FILE.c3d|FILE.trc --model=FILE.urdf --links=FILE.csv|--guess_links --out=SET.csv [--report=FILE.json] [flags]",
+    "--markers=FILE.c3d|FILE.trc --model=FILE.urdf --links=FILE.csv|--guess_links [--neutral=STATIC.trc] --out=SET.csv [--report=FILE.json] [flags]",
     __FILE__,
     {"markers", "model", "markerset", "out", "scale", "link_scales", "marker_map", "start", "end", "seed"},
     &RunMarkerset,
