@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
@@ -181,6 +182,21 @@ void AverageStandingFrame(const kinematics::Model& model,
   *pose = poses[num_frames / 2];
 }
 
+// Per joint, the range of its middle 90 % of `poses`; of those, the 90th percentile (rad).
+double JointRange(const kinematics::Model& model, const std::vector<Eigen::VectorXd>& poses) {
+  std::vector<double> ranges;
+  for (int dof = 6; dof < model.num_dofs(); ++dof) {
+    std::vector<double> values;
+    for (const Eigen::VectorXd& q : poses) values.push_back(q[dof]);
+    std::sort(values.begin(), values.end());
+    const size_t low = values.size() / 20, high = values.size() - 1 - values.size() / 20;
+    ranges.push_back(values[high] - values[low]);
+  }
+  if (ranges.empty()) return 0;
+  std::sort(ranges.begin(), ranges.end());
+  return ranges[std::min(ranges.size() - 1, ranges.size() * 9 / 10)];
+}
+
 bool CheckObservations(const kinematics::Model& model,
                        const Observations& observations,
                        const std::string& what,
@@ -269,18 +285,7 @@ bool Calibrate(const kinematics::Model& model,
   // Per joint, the range of its middle 90 % of frames; the joint range is the 90th percentile of
   // those: IK noise on a weakly determined joint (a hand with one marker) does not make a static
   // trial move, while a range-of-motion trial of a few joints still counts as moving.
-  std::vector<double> ranges;
-  for (int dof = 6; dof < model.num_dofs(); ++dof) {
-    std::vector<double> values;
-    for (const Eigen::VectorXd& q : poses) values.push_back(q[dof]);
-    std::sort(values.begin(), values.end());
-    const size_t low = values.size() / 20, high = values.size() - 1 - values.size() / 20;
-    ranges.push_back(values[high] - values[low]);
-  }
-  if (!ranges.empty()) {
-    std::sort(ranges.begin(), ranges.end());
-    result->joint_range_rad = ranges[std::min(ranges.size() - 1, ranges.size() * 9 / 10)];
-  }
+  result->joint_range_rad = JointRange(model, poses);
   result->static_trial = options.detect_static && num_frames > 1 &&
                          result->joint_range_rad < options.static_joint_range_rad;
   // A static trial's geometry starts from the body scales its marker distances give (as
@@ -325,6 +330,14 @@ bool Calibrate(const kinematics::Model& model,
     if (!SolveFrameIk(base, neutral_sub, options.ik, &ik, error)) return false;
     std::vector<Eigen::VectorXd> neutral_poses;
     for (int k = 0; k < neutral_sub.num_frames(); ++k) neutral_poses.push_back(ik.poses.row(k).transpose());
+    const double range = JointRange(base, neutral_poses);
+    if (neutral_sub.num_frames() > 1 && range >= options.static_joint_range_rad) {
+      char text[160];
+      std::snprintf(text, sizeof(text), "the neutral trial moves (joint range %.1f deg, a standing trial stays under %.1f)",
+                    range * 180 / M_PI, options.static_joint_range_rad * 180 / M_PI);
+      *error = text;
+      return false;
+    }
     Observations one;
     Eigen::VectorXd pose;
     AverageStandingFrame(base, neutral_sub, neutral_poses, &one, &pose);

@@ -125,8 +125,9 @@ bool Calibrate(const kinematics::Model& model,
 /// limits) by neutral_pose_stiffness. This is the convention OpenSim's Scale tool places markers
 /// by: what the moving frames cannot tell (a head band turned about the neck with the neck turned
 /// back in every frame) is taken from the neutral pose. result->frames are of `observations`.
-/// @returns false as above, or when `neutral` is not empty and does not belong to the model or
-/// has no frame with 3 visible markers.
+/// @returns false as above, or when `neutral` is not empty and does not belong to the model, has
+/// no frame with 3 visible markers, or moves (the joint range of its IK poses, as for a static
+/// trial, at least static_joint_range_rad).
 bool Calibrate(const kinematics::Model& model,
                const Observations& observations,
                const Observations& neutral,

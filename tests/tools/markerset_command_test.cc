@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -55,6 +57,63 @@ std::string SyntheticClip() {
     made = true;
   }
   return dir + "/markers.trc";
+}
+
+// A 2 s standing trial in the performer's neutral pose (every joint at 0), 0.5 mm noise.
+std::string NeutralClip() {
+  static const std::string dir = ::testing::TempDir() + "markerset_command_neutral";
+  static bool made = false;
+  if (!made) {
+    SyntheticClip();
+    std::ifstream truth(::testing::TempDir() + "markerset_command_synth/truth.csv");
+    std::string header;
+    std::getline(truth, header);
+    std::ostringstream text;
+    text << header << "\n";
+    const int columns = static_cast<int>(std::count(header.begin(), header.end(), ','));
+    for (int k = 0; k <= 60; ++k) {
+      char time[32];
+      std::snprintf(time, sizeof(time), "%.17g", k / 30.0);
+      text << time;
+      // base_rx, base_ry, base_rz, base_x, base_y, base_z, then the joints.
+      for (int c = 1; c <= columns; ++c) text << "," << (c == 3 ? "0.4" : c == 6 ? "0.93" : "0");
+      text << "\n";
+    }
+    const std::string truth_path = WriteFile("neutral_truth.csv", text.str());
+    const auto result = RunWavefit("synth " + kModel + " --markerset=" + kSet + " --truth=" + truth_path +
+                                   " --noise_mm=0.5 --seed=13 --out=" + dir);
+    EXPECT_EQ(result.exit_code, 0) << result.output;
+    made = true;
+  }
+  return dir + "/markers.trc";
+}
+
+TEST(MarkersetCommand, ANeutralTrialIsSolvedWithTheMovingOneInMarkersetAndFit) {
+  const std::string out = ::testing::TempDir() + "placed_neutral_set.csv";
+  auto result = RunWavefit("markerset --markers=" + SyntheticClip() + " " + kModel + " --links=" + LinksMap() +
+                           " --neutral=" + NeutralClip() + " --out=" + out);
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  std::ifstream set(out);
+  std::string first_line;
+  std::getline(set, first_line);
+  EXPECT_NE(first_line.find("with the neutral pose of " + NeutralClip()), std::string::npos) << first_line;
+  // fit --calibrate: a links-only set placed on the last trial, the first as the neutral pose.
+  result = RunWavefit("fit --calibrate --calibration_frames=40 --method=sequential --markers=" + SyntheticClip() + " " +
+                      kModel + " --markerset=" + LinksMap() + " --calibration_markers=" + NeutralClip() + "," +
+                      SyntheticClip() + " --out=" + ::testing::TempDir() + "neutral_fit");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("41 marker offsets placed from " + SyntheticClip() + " with the neutral pose of " +
+                               NeutralClip()),
+            std::string::npos)
+      << result.output;
+  // A moving trial given as the neutral one is refused, naming it.
+  result = RunWavefit("markerset --markers=" + SyntheticClip() + " " + kModel + " --links=" + LinksMap() +
+                      " --neutral=" + SyntheticClip() + " --placement_rounds=1 --placement_frames=30 --out=" + out +
+                      ".never");
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_EQ(CountLines(result.output), 1) << result.output;
+  EXPECT_NE(result.output.find(SyntheticClip() + ": the neutral trial moves"), std::string::npos) << result.output;
+  EXPECT_FALSE(FileExists(out + ".never"));
 }
 
 TEST(MarkersetCommand, WritesASetAndReportThatFitLoads) {
@@ -128,6 +187,8 @@ TEST(MarkersetCommand, BadInputIsAOneLineErrorAndWritesNothing) {
       {"--markers=" + clip + " " + kModel + " --links=" + half + " --out=" + out,
        half + ":2: missing value in column 'y'"},
       {"--markers=" + truncated + " " + kModel + " --links=" + LinksMap() + " --out=" + out, truncated},
+      {"--markers=" + clip + " " + kModel + " --links=" + LinksMap() + " --neutral=" + truncated + " --out=" + out,
+       truncated},
       {"--markers=" + clip + " " + kModel + " --links=" + LinksMap() + " --placement_rounds=0 --out=" + out,
        "--placement_rounds must be >= 1, got 0"},
       {"--markers=" + clip + " " + kModel + " --links=" + LinksMap() + " --markerset=" + kSet + " --out=" + out,

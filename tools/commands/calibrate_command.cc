@@ -100,6 +100,8 @@ bool CalibrateAndWrite(const std::string& command,
 bool PlaceLinksOnlyMarkers(const std::string& command,
                            const std::string& source,
                            const core::Observations& observations,
+                           const std::string& neutral_source,
+                           const core::Observations& neutral,
                            const std::vector<std::string>& links_only,
                            const core::FrameIkOptions& ik,
                            kinematics::Model* model,
@@ -108,12 +110,14 @@ bool PlaceLinksOnlyMarkers(const std::string& command,
   options.calibration.ik = ik;
   kinematics::Model placed;
   core::MarkerPlacementResult result;
-  if (!core::PlaceMarkers(*model, links_only, observations, options, &placed, &result, error)) {
-    *error = source + ": " + *error;
+  if (!core::PlaceMarkers(*model, links_only, observations, neutral, options, &placed, &result, error)) {
+    *error = (error->find("neutral") != std::string::npos ? neutral_source : source) + ": " + *error;
     return false;
   }
-  std::fprintf(stderr, "wavefit %s: %zu marker offsets placed from %s (%d frames, marker RMS %.2f mm)\n",
-               command.c_str(), links_only.size(), source.c_str(), result.frames, result.rms_m * 1e3);
+  std::fprintf(stderr, "wavefit %s: %zu marker offsets placed from %s%s%s (%d frames, marker RMS %.2f mm)\n",
+               command.c_str(), links_only.size(), source.c_str(),
+               neutral.num_frames() > 0 ? " with the neutral pose of " : "", neutral_source.c_str(), result.frames,
+               result.rms_m * 1e3);
   *model = std::move(placed);
   return true;
 }
@@ -138,7 +142,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
     return Fail(kName, error);
   }
   if (!links_only.empty() &&
-      !PlaceLinksOnlyMarkers(kName, FLAGS_markers, observations, links_only, options.ik, &model, &error)) {
+      !PlaceLinksOnlyMarkers(kName, FLAGS_markers, observations, "", core::Observations(), links_only, options.ik,
+                             &model, &error)) {
     return Fail(kName, error);
   }
   if (!CalibrateAndWrite(kName, FLAGS_markers, observations, options, FLAGS_out, &model, &error)) {

@@ -33,11 +33,14 @@ bool CalibrateAndWrite(const std::string& command,
                        std::string* error);
 
 /// Places the markers of `*model` named in `links_only` (offsets unknown) on `observations`
-/// (core::PlaceMarkers, default options with `ik`), replacing the model by the placed one, and
-/// prints a one-line summary on stderr. @returns false with an error naming `source`.
+/// (core::PlaceMarkers, default options with `ik`), with `neutral` as the neutral standing trial
+/// when it is not empty, replacing the model by the placed one, and prints a one-line summary on
+/// stderr. @returns false with an error naming `source` (or `neutral_source`, for its errors).
 bool PlaceLinksOnlyMarkers(const std::string& command,
                            const std::string& source,
                            const core::Observations& observations,
+                           const std::string& neutral_source,
+                           const core::Observations& neutral,
                            const std::vector<std::string>& links_only,
                            const core::FrameIkOptions& ik,
                            kinematics::Model* model,

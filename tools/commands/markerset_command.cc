@@ -148,7 +148,7 @@ int RunMarkerset(const std::vector<std::string>& args) {
   kinematics::Model placed;
   core::MarkerPlacementResult result;
   if (!core::PlaceMarkers(model, estimated, observations, neutral, options, &placed, &result, &error)) {
-    const bool neutral_error = error.find("neutral-trial") != std::string::npos;
+    const bool neutral_error = error.find("neutral") != std::string::npos;
     return Fail(kName, (neutral_error ? FLAGS_neutral : FLAGS_markers) + ": " + error);
   }
   for (const core::PlacedMarker& m : result.markers) {
