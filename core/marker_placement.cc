@@ -198,8 +198,36 @@ bool PlaceMarkers(const kinematics::Model& model,
   result->frames = sub.num_frames();
 
   kinematics::Model current = model;
+  if (neutral.num_frames() > 0) {
+    // The unknown offsets start where the neutral trial puts them at q = 0: each marker's mean in
+    // the frame of the whole body rigidly fitted to each frame, then in its body's frame. The
+    // rigid fit of the segment centres leaves the body a few centimetres off inside the markers;
+    // the moving trial then finds the joint centres.
+    const Observations neutral_sub = ThinnedFrames(neutral, options.max_frames);
+    if (neutral_sub.num_frames() == 0) {
+      *error = "no neutral-trial frame has 3 visible markers";
+      return false;
+    }
+    const Eigen::MatrixXd base = WholeBodyBasePoses(current, neutral_sub);
+    std::vector<Eigen::Vector3d> sum(model.num_markers(), Eigen::Vector3d::Zero());
+    std::vector<int> count(model.num_markers(), 0);
+    for (const Observation& o : neutral_sub.list) {
+      const Eigen::Vector3d r = base.row(o.frame).head<3>().transpose(), d = base.row(o.frame).tail<3>().transpose();
+      sum[o.marker] += kinematics::BasePose(r, d).inverse() * o.y_W;
+      count[o.marker]++;
+    }
+    kinematics::ModelData data(current);
+    kinematics::ForwardKinematics(current, Eigen::VectorXd::Zero(current.num_dofs()), &data);
+    std::vector<Eigen::Vector3d> p_BM;
+    for (int j = 0; j < current.num_markers(); ++j) {
+      const kinematics::Marker& marker = current.markers()[j];
+      p_BM.push_back(unknown[j] && count[j] > 0 ? Eigen::Vector3d(data.X_WB[marker.body].inverse() * (sum[j] / count[j]))
+                                                : marker.p_BM);
+    }
+    if (!kinematics::SetMarkerOffsets(p_BM, &current, error)) return false;
+  }
   std::vector<Eigen::Vector3d> start;
-  for (const kinematics::Marker& marker : model.markers()) start.push_back(marker.p_BM);
+  for (const kinematics::Marker& marker : current.markers()) start.push_back(marker.p_BM);
   for (int pass = 0; pass < options.alternations; ++pass) {
     FrameIkResult ik;
     if (!SolveFrameIk(current, sub, options.calibration.ik, WholeBodyBasePoses(current, sub), &ik, error)) {
