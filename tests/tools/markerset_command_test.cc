@@ -106,6 +106,16 @@ TEST(MarkersetCommand, ANeutralTrialIsSolvedWithTheMovingOneInMarkersetAndFit) {
                                NeutralClip()),
             std::string::npos)
       << result.output;
+  // A moving first trial is no neutral pose: fit places without one and says so.
+  result = RunWavefit("fit --calibrate --calibration_frames=30 --method=sequential --markers=" + SyntheticClip() + " " +
+                      kModel + " --markerset=" + LinksMap() + " --calibration_markers=" + SyntheticClip() + "," +
+                      SyntheticClip() + " --out=" + ::testing::TempDir() + "two_moving_fit");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("warning: " + SyntheticClip() + ": the neutral trial moves (joint range "),
+            std::string::npos)
+      << result.output;
+  EXPECT_NE(result.output.find("41 marker offsets placed from " + SyntheticClip() + " ("), std::string::npos)
+      << result.output;
   // A moving trial given as the neutral one is refused, naming it.
   result = RunWavefit("markerset --markers=" + SyntheticClip() + " " + kModel + " --links=" + LinksMap() +
                       " --neutral=" + SyntheticClip() + " --placement_rounds=1 --placement_frames=30 --out=" + out +

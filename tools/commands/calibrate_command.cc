@@ -110,14 +110,22 @@ bool PlaceLinksOnlyMarkers(const std::string& command,
   options.calibration.ik = ik;
   kinematics::Model placed;
   core::MarkerPlacementResult result;
-  if (!core::PlaceMarkers(*model, links_only, observations, neutral, options, &placed, &result, error)) {
+  bool with_neutral = neutral.num_frames() > 0;
+  bool placed_ok = core::PlaceMarkers(*model, links_only, observations, neutral, options, &placed, &result, error);
+  // A first trial that moves was meant as another calibration trial, not as the neutral pose.
+  if (!placed_ok && with_neutral && error->find("the neutral trial moves") != std::string::npos) {
+    std::fprintf(stderr, "wavefit %s: warning: %s: %s: offsets placed without a neutral pose\n", command.c_str(),
+                 neutral_source.c_str(), error->c_str());
+    with_neutral = false;
+    placed_ok = core::PlaceMarkers(*model, links_only, observations, options, &placed, &result, error);
+  }
+  if (!placed_ok) {
     *error = (error->find("neutral") != std::string::npos ? neutral_source : source) + ": " + *error;
     return false;
   }
   std::fprintf(stderr, "wavefit %s: %zu marker offsets placed from %s%s%s (%d frames, marker RMS %.2f mm)\n",
-               command.c_str(), links_only.size(), source.c_str(),
-               neutral.num_frames() > 0 ? " with the neutral pose of " : "", neutral_source.c_str(), result.frames,
-               result.rms_m * 1e3);
+               command.c_str(), links_only.size(), source.c_str(), with_neutral ? " with the neutral pose of " : "",
+               with_neutral ? neutral_source.c_str() : "", result.frames, result.rms_m * 1e3);
   *model = std::move(placed);
   return true;
 }

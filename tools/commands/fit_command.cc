@@ -66,7 +66,7 @@ DEFINE_string(export, "", "Comma-separated files to write besides the trajectory
 DEFINE_string(quat_order, "xyzw", "xyzw | wxyz: the root quaternion's order in unitree_csv (ProtoMotions reads wxyz).");
 DEFINE_string(body_order, "depth_first", "depth_first | breadth_first: the bodies' order in mjlab_npz (MuJoCo's or Isaac Lab's).");
 DEFINE_bool(calibrate, false, "Calibrate the performer first (as wavefit calibrate: scales and marker offsets, on --calibration_markers or else the fitted clip), write model.urdf, markerset.csv and calibration.json into --out, then fit with the calibrated model.");
-DEFINE_string(calibration_markers, "", "With --calibrate: separate calibration trials (static or range of motion, .c3d/.trc, each used whole; several comma-separated, calibrated in turn: static.trc,rom.trc) instead of the fitted clip. Offsets a links-only --markerset leaves empty are placed on the last, with the first of several as the neutral standing pose.");
+DEFINE_string(calibration_markers, "", "With --calibrate: separate calibration trials (static or range of motion, .c3d/.trc, each used whole; several comma-separated, calibrated in turn: static.trc,rom.trc) instead of the fitted clip. Offsets a links-only --markerset leaves empty are placed on the last, with the first of several as the neutral standing pose (when it stands still).");
 DEFINE_double(window_seconds, 5, "Clips longer than this are fitted in overlapping windows of at most this length, s, stitched C^2 (bounded memory, flat time per frame); 0: one window.");
 DEFINE_double(window_overlap_seconds, 1, "Overlap of neighbouring windows, s, over which they are blended; > 0 and < --window_seconds / 2.");
 DEFINE_bool(print_options_hash, false, "Print the hash of the options and input files that report.json keeps as options_hash, and exit (how wavefit batch --resume tells current outputs).");
@@ -350,7 +350,7 @@ int RunFit(const std::vector<std::string>& args) {
       trials.push_back(observations);
     }
     // Offsets left empty are placed on the last trial (a moving one, by the order above), with
-    // the first of several as the neutral standing pose.
+    // the first of several as the neutral standing pose when it stands.
     const bool neutral = trials.size() > 1;
     if (!links_only.empty() &&
         !PlaceLinksOnlyMarkers(kName, sources.back(), trials.back(), neutral ? sources.front() : "",
