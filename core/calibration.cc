@@ -333,8 +333,11 @@ bool Calibrate(const kinematics::Model& model,
     const double range = JointRange(base, neutral_poses);
     if (neutral_sub.num_frames() > 1 && range >= options.static_joint_range_rad) {
       char text[160];
-      std::snprintf(text, sizeof(text), "the neutral trial moves (joint range %.1f deg, a standing trial stays under %.1f)",
-                    range * 180 / M_PI, options.static_joint_range_rad * 180 / M_PI);
+      std::snprintf(text,
+                    sizeof(text),
+                    "the neutral trial moves (joint range %.1f deg, a standing trial stays under %.1f)",
+                    range * 180 / M_PI,
+                    options.static_joint_range_rad * 180 / M_PI);
       *error = text;
       return false;
     }

@@ -221,8 +221,9 @@ bool PlaceMarkers(const kinematics::Model& model,
     std::vector<Eigen::Vector3d> p_BM;
     for (int j = 0; j < current.num_markers(); ++j) {
       const kinematics::Marker& marker = current.markers()[j];
-      p_BM.push_back(unknown[j] && count[j] > 0 ? Eigen::Vector3d(data.X_WB[marker.body].inverse() * (sum[j] / count[j]))
-                                                : marker.p_BM);
+      const bool from_neutral = unknown[j] && count[j] > 0;
+      p_BM.push_back(from_neutral ? Eigen::Vector3d(data.X_WB[marker.body].inverse() * (sum[j] / count[j]))
+                                  : marker.p_BM);
     }
     if (!kinematics::SetMarkerOffsets(p_BM, &current, error)) return false;
   }

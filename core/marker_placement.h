@@ -11,7 +11,9 @@
 //     own stiffness, and the joint angles by a weak prior towards a standing pose: it decides
 //     what the motion cannot (a head's markers turned about the neck with the neck turned back).
 // The data must move: a marker is placed by the motion of its body relative to the others (a
-// static trial leaves the offsets and the poses unidentified).
+// static trial leaves the offsets and the poses unidentified). A standing trial in the neutral
+// pose may come with it: the markers then start where it puts them, and it is solved with every
+// joint solve, deciding what the motion cannot instead of the pose prior.
 
 #include <Eigen/Core>
 #include <string>
