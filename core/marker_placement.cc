@@ -155,10 +155,27 @@ bool PlaceMarkers(const kinematics::Model& model,
                   kinematics::Model* placed,
                   MarkerPlacementResult* result,
                   std::string* error) {
+  return PlaceMarkers(model, estimated, observations, Observations(), options, placed, result, error);
+}
+
+bool PlaceMarkers(const kinematics::Model& model,
+                  const std::vector<std::string>& estimated,
+                  const Observations& observations,
+                  const Observations& neutral,
+                  const MarkerPlacementOptions& options,
+                  kinematics::Model* placed,
+                  MarkerPlacementResult* result,
+                  std::string* error) {
   if (!options.IsValid(error)) return false;
   if (observations.num_model_markers != model.num_markers() ||
       static_cast<int>(observations.frame_begin.size()) != observations.num_frames() + 1) {
     *error = "observations do not belong to this model's marker set";
+    return false;
+  }
+  if (neutral.num_frames() > 0 &&
+      (neutral.num_model_markers != model.num_markers() ||
+       static_cast<int>(neutral.frame_begin.size()) != neutral.num_frames() + 1)) {
+    *error = "neutral-trial observations do not belong to this model's marker set";
     return false;
   }
   std::vector<bool> unknown(model.num_markers(), false);
@@ -181,8 +198,37 @@ bool PlaceMarkers(const kinematics::Model& model,
   result->frames = sub.num_frames();
 
   kinematics::Model current = model;
+  if (neutral.num_frames() > 0) {
+    // The unknown offsets start where the neutral trial puts them at q = 0: each marker's mean in
+    // the frame of the whole body rigidly fitted to each frame, then in its body's frame. The
+    // rigid fit of the segment centres leaves the body a few centimetres off inside the markers;
+    // the moving trial then finds the joint centres.
+    const Observations neutral_sub = ThinnedFrames(neutral, options.max_frames);
+    if (neutral_sub.num_frames() == 0) {
+      *error = "no neutral-trial frame has 3 visible markers";
+      return false;
+    }
+    const Eigen::MatrixXd base = WholeBodyBasePoses(current, neutral_sub);
+    std::vector<Eigen::Vector3d> sum(model.num_markers(), Eigen::Vector3d::Zero());
+    std::vector<int> count(model.num_markers(), 0);
+    for (const Observation& o : neutral_sub.list) {
+      const Eigen::Vector3d r = base.row(o.frame).head<3>().transpose(), d = base.row(o.frame).tail<3>().transpose();
+      sum[o.marker] += kinematics::BasePose(r, d).inverse() * o.y_W;
+      count[o.marker]++;
+    }
+    kinematics::ModelData data(current);
+    kinematics::ForwardKinematics(current, Eigen::VectorXd::Zero(current.num_dofs()), &data);
+    std::vector<Eigen::Vector3d> p_BM;
+    for (int j = 0; j < current.num_markers(); ++j) {
+      const kinematics::Marker& marker = current.markers()[j];
+      const bool from_neutral = unknown[j] && count[j] > 0;
+      p_BM.push_back(from_neutral ? Eigen::Vector3d(data.X_WB[marker.body].inverse() * (sum[j] / count[j]))
+                                  : marker.p_BM);
+    }
+    if (!kinematics::SetMarkerOffsets(p_BM, &current, error)) return false;
+  }
   std::vector<Eigen::Vector3d> start;
-  for (const kinematics::Marker& marker : model.markers()) start.push_back(marker.p_BM);
+  for (const kinematics::Marker& marker : current.markers()) start.push_back(marker.p_BM);
   for (int pass = 0; pass < options.alternations; ++pass) {
     FrameIkResult ik;
     if (!SolveFrameIk(current, sub, options.calibration.ik, WholeBodyBasePoses(current, sub), &ik, error)) {
@@ -206,6 +252,9 @@ bool PlaceMarkers(const kinematics::Model& model,
   if (!kinematics::SetMarkerStiffnesses(stiffness, &current, error)) return false;
   CalibrationOptions calibration = options.calibration;
   calibration.max_frames = sub.num_frames();
+  // The neutral trial decides the turns the motion leaves open; a pose prior on the moving frames
+  // as well would pull them towards the moving trial's mean pose instead.
+  if (neutral.num_frames() > 0) calibration.pose_stiffness = 0;
   // Each round starts from a fresh per-frame IK (restarts with a new seed) on the offsets so far:
   // a pose branch picked while the offsets were far off is left for a better one. A marker that
   // still fits far worse than the others is taken back to its start, so its limb is found again
@@ -215,7 +264,7 @@ bool PlaceMarkers(const kinematics::Model& model,
   for (int round = 0; round < options.rounds; ++round) {
     calibration.ik.seed = options.calibration.ik.seed + static_cast<uint32_t>(round);
     CalibrationResult calibrated;
-    if (!Calibrate(current, sub, calibration, &calibrated, error)) return false;
+    if (!Calibrate(current, sub, neutral, calibration, &calibrated, error)) return false;
     if (!ApplyCalibration(calibrated, &current, error)) return false;
     ++result->rounds;
     const bool improved = calibrated.rms_after_m < best_rms;

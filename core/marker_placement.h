@@ -11,7 +11,9 @@
 //     own stiffness, and the joint angles by a weak prior towards a standing pose: it decides
 //     what the motion cannot (a head's markers turned about the neck with the neck turned back).
 // The data must move: a marker is placed by the motion of its body relative to the others (a
-// static trial leaves the offsets and the poses unidentified).
+// static trial leaves the offsets and the poses unidentified). A standing trial in the neutral
+// pose may come with it: the markers then start where it puts them, and it is solved with every
+// joint solve, deciding what the motion cannot instead of the pose prior.
 
 #include <Eigen/Core>
 #include <string>
@@ -72,6 +74,24 @@ struct MarkerPlacementResult {
 bool PlaceMarkers(const kinematics::Model& model,
                   const std::vector<std::string>& estimated,
                   const Observations& observations,
+                  const MarkerPlacementOptions& options,
+                  kinematics::Model* placed,
+                  MarkerPlacementResult* result,
+                  std::string* error);
+
+/// The same with `neutral`, a standing static trial of the subject in the neutral pose (empty:
+/// none), solved with each joint solve (core::Calibrate with a neutral trial): the motion places
+/// each marker up to a turn about a joint axis taken back by the joint angle in every frame (head
+/// band and neck, wrist bar and pronation, one hand marker and the wrist, nearly so a foot and its
+/// ankle); the neutral pose decides that turn, as OpenSim's Scale tool places markers in it, and
+/// calibration.pose_stiffness is not used. The joint angles found on other trials are then
+/// relative to the subject's standing pose: a joint the subject holds 2 degrees off neutral there
+/// is 2 degrees off in every fit, where the motion cannot tell.
+/// @returns false as above, or naming a neutral trial that does not belong to the model.
+bool PlaceMarkers(const kinematics::Model& model,
+                  const std::vector<std::string>& estimated,
+                  const Observations& observations,
+                  const Observations& neutral,
                   const MarkerPlacementOptions& options,
                   kinematics::Model* placed,
                   MarkerPlacementResult* result,
