@@ -76,11 +76,87 @@ SampleGrid MakeGrid(const kinematics::Model& model, const Observations& observat
   return grid;
 }
 
-std::vector<LabelSwap> FindSwaps(const Observations& observations,
+// The capture's own rigid-body distances: for each marker, the other markers on its body and the
+// median distance to each over the frames where both are seen. A label swap moves a sample off
+// its body's distances whatever the fit did, so this evidence holds where the fit has partly
+// followed the swapped labels.
+struct RigidMates {
+  std::vector<std::vector<std::pair<int, double>>> mates;  // [j]: (mate, median distance, m)
+};
+
+RigidMates MakeRigidMates(const kinematics::Model& model, const Observations& observations, const SampleGrid& grid) {
+  RigidMates rigid;
+  rigid.mates.resize(grid.markers);
+  const auto& markers = model.markers();
+  std::vector<double> distances;
+  for (int a = 0; a < grid.markers; ++a) {
+    for (int b = a + 1; b < grid.markers; ++b) {
+      if (markers[a].body != markers[b].body) continue;
+      distances.clear();
+      for (int k = 0; k < grid.frames; ++k) {
+        const int oa = grid.observation[grid.at(k, a)], ob = grid.observation[grid.at(k, b)];
+        if (oa >= 0 && ob >= 0) distances.push_back((observations.list[oa].y_W - observations.list[ob].y_W).norm());
+      }
+      if (distances.empty()) continue;
+      const double d = Median(distances);
+      rigid.mates[a].push_back({b, d});
+      rigid.mates[b].push_back({a, d});
+    }
+  }
+  return rigid;
+}
+
+constexpr int kMinRigidMates = 2;  // one mate's distance leaves a whole sphere of places
+
+// RMS over the visible mates of marker j at frame k, except `skip_a` and `skip_b`, of how far the
+// point y is from each mate's distance; -1 with fewer than kMinRigidMates mates.
+double RigidError(const Observations& observations,
+                  const SampleGrid& grid,
+                  const RigidMates& rigid,
+                  int k,
+                  int j,
+                  const Eigen::Vector3d& y,
+                  int skip_a,
+                  int skip_b) {
+  double sum = 0;
+  int count = 0;
+  for (const auto& [i, d] : rigid.mates[j]) {
+    if (i == skip_a || i == skip_b) continue;
+    const int o = grid.observation[grid.at(k, i)];
+    if (o < 0) continue;
+    const double e = (y - observations.list[o].y_W).norm() - d;
+    sum += e * e;
+    ++count;
+  }
+  return count >= kMinRigidMates ? std::sqrt(sum / count) : -1.0;
+}
+
+// The swap threshold of the rigid evidence: max(min_outlier_m, outlier_factor * the median rigid
+// error of every sample with enough mates).
+double RigidThreshold(const Observations& observations,
+                      const SampleGrid& grid,
+                      const RigidMates& rigid,
+                      const DataQualityOptions& options) {
+  std::vector<double> errors;
+  for (int k = 0; k < grid.frames; ++k) {
+    for (int j = 0; j < grid.markers; ++j) {
+      const int o = grid.observation[grid.at(k, j)];
+      if (o < 0) continue;
+      const double e = RigidError(observations, grid, rigid, k, j, observations.list[o].y_W, j, j);
+      if (e >= 0) errors.push_back(e);
+    }
+  }
+  return std::max(options.min_outlier_m, options.outlier_factor * Median(errors));
+}
+
+std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
+                                 const Observations& observations,
                                  const SampleGrid& grid,
                                  double threshold,
                                  const DataQualityOptions& options) {
   const double t2 = threshold * threshold;
+  const RigidMates rigid = MakeRigidMates(model, observations, grid);
+  const double rigid_threshold = RigidThreshold(observations, grid, rigid, options);
   std::vector<LabelSwap> candidates;
   std::vector<double> drops;
   for (int a = 0; a < grid.markers; ++a) {
@@ -93,7 +169,8 @@ std::vector<LabelSwap> FindSwaps(const Observations& observations,
       // Per frame: +1 evidence of a swap, -1 evidence of the labels, 0 neither.
       std::vector<int> state(grid.frames, 0);
       std::vector<double> labelled(grid.frames, 0), exchanged(grid.frames, 0);
-      std::vector<int> count(grid.frames, 0);
+      std::vector<double> rigid_labelled(grid.frames, 0), rigid_exchanged(grid.frames, 0);
+      std::vector<int> count(grid.frames, 0), rigid_count(grid.frames, 0);
       for (int k = 0; k < grid.frames; ++k) {
         const int oa = grid.observation[grid.at(k, a)], ob = grid.observation[grid.at(k, b)];
         if (oa < 0 && ob < 0) continue;
@@ -117,6 +194,29 @@ std::vector<LabelSwap> FindSwaps(const Observations& observations,
         } else if (mean_exchanged < t2 && mean_exchanged < 0.25 * mean_labelled) {
           state[k] = 1;
         }
+        // The rigid evidence, per label whose body has enough other markers in view: does the
+        // label's own sample keep the body's distances, or the other label's sample?
+        bool rigid_for = false, rigid_against = false;
+        for (const auto& [own, other] : {std::pair<int, int>{oa, ob}, std::pair<int, int>{ob, oa}}) {
+          if (own < 0) continue;
+          const int j = own == oa ? a : b;
+          const double l = RigidError(observations, grid, rigid, k, j, observations.list[own].y_W, a, b);
+          if (l < 0) continue;
+          if (l <= rigid_threshold) {
+            rigid_against = true;
+          } else if (other >= 0) {
+            const double x = RigidError(observations, grid, rigid, k, j, observations.list[other].y_W, a, b);
+            rigid_labelled[k] += l * l;
+            rigid_exchanged[k] += x * x;
+            ++rigid_count[k];
+            if (x < rigid_threshold && x < 0.5 * l) rigid_for = true;
+          }
+        }
+        // The fit may have bent the pose towards the swapped samples, leaving neither labels nor
+        // exchange a good fit; the rigid distances do not depend on it and decide such frames.
+        // Where the labels fit, they stand: distances cannot tell a body from its mirror image
+        // (on a symmetric head, exchanging the front pair looks like exchanging the back pair).
+        if (state[k] == 0 && rigid_for && !rigid_against) state[k] = 1;
       }
       for (int k = 0; k < grid.frames;) {
         if (state[k] != 1) {
@@ -135,17 +235,29 @@ std::vector<LabelSwap> FindSwaps(const Observations& observations,
           swap.start = k;
           swap.end = last + 1;
           swap.evidence_frames = evidence;
-          double sum_labelled = 0, sum_exchanged = 0;
-          int samples = 0;
+          double sum_labelled = 0, sum_exchanged = 0, sum_rigid_labelled = 0, sum_rigid_exchanged = 0;
+          int samples = 0, rigid_samples = 0;
           for (int f = swap.start; f < swap.end; ++f) {
             sum_labelled += labelled[f];
             sum_exchanged += exchanged[f];
             samples += count[f];
+            sum_rigid_labelled += rigid_labelled[f];
+            sum_rigid_exchanged += rigid_exchanged[f];
+            rigid_samples += rigid_count[f];
           }
           swap.rms_labelled_m = std::sqrt(sum_labelled / samples);
           swap.rms_exchanged_m = std::sqrt(sum_exchanged / samples);
-          candidates.push_back(swap);
-          drops.push_back(sum_labelled - sum_exchanged);
+          swap.rigid_samples = rigid_samples;
+          if (rigid_samples > 0) {
+            swap.rigid_rms_labelled_m = std::sqrt(sum_rigid_labelled / rigid_samples);
+            swap.rigid_rms_exchanged_m = std::sqrt(sum_rigid_exchanged / rigid_samples);
+          }
+          // The fit's residual must drop when the labels are exchanged: the rigid evidence alone
+          // cannot tell a pair from its mirror image.
+          if (sum_exchanged < sum_labelled) {
+            candidates.push_back(swap);
+            drops.push_back(sum_labelled - sum_exchanged + sum_rigid_labelled - sum_rigid_exchanged);
+          }
         }
         k = last + 1;
       }
@@ -334,7 +446,7 @@ DataQuality AnalyseDataQuality(const kinematics::Model& model,
   }
   quality.median_residual_m = Median(norms);
   quality.threshold_m = std::max(options.min_outlier_m, options.outlier_factor * quality.median_residual_m);
-  quality.swaps = FindSwaps(observations, grid, quality.threshold_m, options);
+  quality.swaps = FindSwaps(model, observations, grid, quality.threshold_m, options);
   quality.outliers = FindOutliers(observations, grid, quality.swaps, options, &quality.outlier_threshold_m);
   const int min_frames = std::max(1, static_cast<int>(std::lround(options.min_dropout_s * observations.rate)));
   for (int j = 0; j < grid.markers; ++j) {
@@ -380,6 +492,9 @@ nlohmann::ordered_json DataQualityJson(const kinematics::Model& model,
     entry["rms_labelled_m"] = s.rms_labelled_m;
     entry["rms_exchanged_m"] = s.rms_exchanged_m;
     entry["residual_drop_m"] = s.rms_labelled_m - s.rms_exchanged_m;
+    entry["rigid_samples"] = s.rigid_samples;
+    entry["rigid_rms_labelled_m"] = s.rigid_rms_labelled_m;
+    entry["rigid_rms_exchanged_m"] = s.rigid_rms_exchanged_m;
     swaps.push_back(entry);
   }
   Json dropouts = Json::array();

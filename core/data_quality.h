@@ -8,9 +8,18 @@
 //  - label swaps: two markers a, b whose fitted positions come within pair_radius_m of each
 //    other somewhere in the clip. A frame is evidence of a swap when exchanging the labels
 //    explains it (swapped RMS below T and below half the labelled RMS, labelled RMS above T),
-//    evidence against when the labels fit (labelled RMS below T). A swap is a run of at least
-//    min_swap_frames evidence frames with no frame against; its span runs from the first to
-//    the last evidence frame. Overlapping candidates sharing a marker keep the larger drop.
+//    evidence against when the labels fit (labelled RMS below T). Where neither holds (the fit
+//    has bent the pose part of the way towards the swapped samples, as it does for a marker
+//    alone on its body), the capture's own rigid distances decide: for a label whose body has
+//    at least two other markers in view, the RMS difference between a sample's distances to
+//    them and their median distances over the clip; the frame is evidence of a swap when the
+//    label's own sample is off them by more than T_r and the other label's sample is on them
+//    (within T_r and half the first), with T_r = max(min_outlier_m, outlier_factor * the median
+//    of that RMS over all samples). A swap is a run of at least min_swap_frames evidence frames
+//    with no frame against, whose fit residual drops when the labels are exchanged (distances
+//    alone cannot tell a body from its mirror image); its span runs from the first to the last
+//    evidence frame. Overlapping candidates sharing a marker keep the larger drop (fit and
+//    rigid, summed).
 //  - outliers, after undoing the swaps: with d = |r - the median residual of the same marker's
 //    visible samples within neighbourhood_frames| and T_o = max(min_outlier_m, outlier_factor *
 //    median d), samples with |r| > T_o and d > T_o (a sample that only shares its neighbours'
@@ -72,6 +81,12 @@ struct LabelSwap {
   /// exchanged, m: the evidence (their difference is the residual drop).
   double rms_labelled_m = 0;
   double rms_exchanged_m = 0;
+  /// The model-free evidence: samples in the span whose label's body has enough other markers in
+  /// view, and the RMS of how far such a sample (labelled) or the other label's (exchanged) is
+  /// from the body's distances to them, m (0 without such samples).
+  int rigid_samples = 0;
+  double rigid_rms_labelled_m = 0;
+  double rigid_rms_exchanged_m = 0;
 };
 
 /// Frames [start, end) where the data did not determine one DOF.

@@ -148,16 +148,15 @@ TEST(DataQuality, AgainstTheTrueTrajectoryFindsEverySwapAndOutlierExactly) {
   EXPECT_NEAR(quality.threshold_m, 0.02, 1e-12);  // the floor: 8 x a 1.6 mm median is less
 }
 
-TEST(DataQuality, SwapsAndOutliersOfACauchyFitMeetTheTargets) {
+TEST(DataQuality, SwapsAndOutliersOfTheDefaultFitMeetTheTargets) {
   // Two clips, outliers of 6 and 20 cm: precision and recall >= 0.9, spans within 2 frames
-  // (tools/bench_data_quality.sh measures more clips and the default loss).
+  // (tools/bench_data_quality.sh measures more clips).
   Score total;
   for (const auto& [seed, outlier_mm] : {std::pair<uint32_t, double>{2, 60}, {4, 200}}) {
     const SynthCapture capture = Synthesize(Corrupted(seed, outlier_mm));
     const Observations observations = testing::ObservationsOf(Model(), capture.markers);
     FitOptions options;
     options.terms = testing::DefaultTerms();
-    options.marker_loss.type = LossType::kCauchy;
     FitResult result;
     std::string error;
     ASSERT_TRUE(FitTrajectory(Model(), observations, options, &result, &error)) << error;
@@ -179,10 +178,59 @@ TEST(DataQuality, SwapsAndOutliersOfACauchyFitMeetTheTargets) {
               total.swaps_true, total.determined_swaps_true, total.swaps_found, total.swaps_right,
               total.worst_span_error, total.outliers_true, total.outliers_found, total.outliers_right);
   EXPECT_GE(Ratio(total.swaps_right, total.swaps_found), 0.9);
+  EXPECT_GE(Ratio(total.swaps_right, total.swaps_true), 0.9);
   EXPECT_GE(Ratio(total.determined_swaps_right, total.determined_swaps_true), 0.9);
   EXPECT_LE(total.worst_span_error, 2);
   EXPECT_GE(Ratio(total.outliers_right, total.outliers_found), 0.9);
   EXPECT_GE(Ratio(total.outliers_right, total.outliers_true), 0.9);
+}
+
+TEST(DataQuality, ASwapWithAMarkerAloneOnItsBodyIsFoundWhereTheFitFollowedIt) {
+  // RFIN is all that determines the hand: a fit may bend the wrist (and with it the forearm)
+  // towards the swapped labels, so that neither labelling fits it well; a plain least-squares
+  // fit does here. The forearm's other markers keep their distances to the true RWRA sample, and
+  // that finds the swap.
+  SynthOptions synth;
+  synth.duration_s = 2;
+  synth.noise_mm = 1;
+  synth.seed = 5;
+  SynthCapture capture = Synthesize(synth);
+  const int a = Model().FindMarker("RWRA"), b = Model().FindMarker("RFIN");
+  ASSERT_TRUE(AloneOnItsBody("RFIN"));
+  const int start = 50, end = 62;  // 0.2 s; synth writes the model's markers in order
+  const int m = capture.markers.num_markers();
+  for (int k = start; k < end; ++k) {
+    std::swap(capture.markers.positions[static_cast<size_t>(k) * m + a],
+              capture.markers.positions[static_cast<size_t>(k) * m + b]);
+  }
+  const Observations observations = testing::ObservationsOf(Model(), capture.markers);
+  FitOptions options;
+  options.terms = testing::DefaultTerms();
+  options.marker_loss.type = LossType::kNone;
+  FitResult result;
+  std::string error;
+  ASSERT_TRUE(FitTrajectory(Model(), observations, options, &result, &error)) << error;
+  const Eigen::MatrixXd q = result.trajectory->Evaluate(observations.times, 0);
+  // The fit has followed: exchanging the labels explains the samples no better than they are.
+  std::vector<Eigen::Vector3d> p_WM;
+  double labelled = 0, exchanged = 0;
+  for (int k = start; k < end; ++k) {
+    kinematics::MarkerPositions(Model(), q.row(k).transpose(), &p_WM);
+    const Eigen::Vector3d& ya = capture.markers.position(k, a);
+    const Eigen::Vector3d& yb = capture.markers.position(k, b);
+    labelled += (ya - p_WM[a]).squaredNorm() + (yb - p_WM[b]).squaredNorm();
+    exchanged += (ya - p_WM[b]).squaredNorm() + (yb - p_WM[a]).squaredNorm();
+  }
+  EXPECT_GT(exchanged, 0.25 * labelled);
+  const DataQuality quality = AnalyseDataQuality(Model(), observations, q);
+  ASSERT_EQ(quality.swaps.size(), 1u);
+  const LabelSwap& swap = quality.swaps[0];
+  EXPECT_EQ(std::minmax(swap.marker_a, swap.marker_b), std::minmax(a, b));
+  EXPECT_LE(std::abs(swap.start - start), 2);
+  EXPECT_LE(std::abs(swap.end - end), 2);
+  EXPECT_GT(swap.rigid_samples, 0);
+  EXPECT_LT(swap.rigid_rms_exchanged_m, 0.5 * swap.rigid_rms_labelled_m);
+  EXPECT_LT(swap.rms_exchanged_m, swap.rms_labelled_m);
 }
 
 TEST(DataQuality, ACleanClipHasNoSwapsNoOutliersAndNoRankDeficientFrames) {
