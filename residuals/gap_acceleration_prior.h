@@ -54,8 +54,8 @@ class GapAccelerationPrior : public ceres::CostFunction {
 std::vector<std::vector<bool>> UnobservedDofs(const kinematics::Model& model, const Observations& observations);
 
 struct GapAccelerationPriorOptions {
-  double weight = 1e-6;    ///< w per frame, > 0.
-  double min_gap_s = 0.2;  ///< Shorter gaps are left to the smoothness prior, s, >= 0.
+  double weight = 1e-5;    ///< w per frame, > 0.
+  double min_gap_s = 0.5;  ///< Shorter gaps are left to the smoothness prior, s, >= 0.
 
   /// @returns false with `error` naming the field.
   bool IsValid(std::string* error) const;

@@ -38,8 +38,8 @@ WAVEFIT_REGISTER_TERM(
           "none",
           "none | acceleration: penalise joint accelerations where no visible marker depends on "
           "the joint, so the smoothest bridge in acceleration spans a long dropout."},
-         {"gap_prior_weight", "1e-6", "Weight of the gap acceleration prior per frame, (rad/s^2)^-2."},
-         {"gap_prior_min_s", "0.2", "Gaps shorter than this are left to the smoothness prior, s."}},
+         {"gap_prior_weight", "1e-5", "Weight of the gap acceleration prior per frame, (rad/s^2)^-2."},
+         {"gap_prior_min_s", "0.5", "Gaps shorter than this are left to the smoothness prior, s."}},
         &CreateGapAccelerationPriorTerm});
 
 }  // namespace wavefit::tools
