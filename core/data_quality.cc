@@ -252,9 +252,12 @@ std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
             swap.rigid_rms_labelled_m = std::sqrt(sum_rigid_labelled / rigid_samples);
             swap.rigid_rms_exchanged_m = std::sqrt(sum_rigid_exchanged / rigid_samples);
           }
-          // The fit's residual must drop when the labels are exchanged: the rigid evidence alone
-          // cannot tell a pair from its mirror image.
-          if (sum_exchanged < sum_labelled) {
+          // Distances cannot tell a body from its mirror image: exchanging two markers of one
+          // body (the front pair of a head) keeps them as exchanging their mirror pair (the back
+          // pair) does, so such a swap must also lower the fit's residual. Across bodies the fit
+          // may have followed a long swap so far that the exchange raises it.
+          const bool one_body = model.markers()[a].body == model.markers()[b].body;
+          if (!one_body || sum_exchanged < sum_labelled) {
             candidates.push_back(swap);
             drops.push_back(sum_labelled - sum_exchanged + sum_rigid_labelled - sum_rigid_exchanged);
           }

@@ -16,9 +16,9 @@
 //    label's own sample is off them by more than T_r and the other label's sample is on them
 //    (within T_r and half the first), with T_r = max(min_outlier_m, outlier_factor * the median
 //    of that RMS over all samples). A swap is a run of at least min_swap_frames evidence frames
-//    with no frame against, whose fit residual drops when the labels are exchanged (distances
-//    alone cannot tell a body from its mirror image); its span runs from the first to the last
-//    evidence frame. Overlapping candidates sharing a marker keep the larger drop (fit and
+//    with no frame against; when both markers are on one body, its fit residual must also drop
+//    when the labels are exchanged (distances alone cannot tell a body from its mirror image).
+//    Its span runs from the first to the last evidence frame. Overlapping candidates sharing a marker keep the larger drop (fit and
 //    rigid, summed).
 //  - outliers, after undoing the swaps: with d = |r - the median residual of the same marker's
 //    visible samples within neighbourhood_frames| and T_o = max(min_outlier_m, outlier_factor *
