@@ -169,7 +169,10 @@ bool BasisOptions::IsValid(std::string* error) const {
     return Fail(error, "degree must be 1..5, got " + std::to_string(degree));
   if ((coarse_level < 0 && coarse_level != kCoarseLevelFromDuration) || coarse_level > 12)
     return Fail(error, "coarse_level must be 0..12, got " + std::to_string(coarse_level));
-  if (max_level < std::max(coarse_level, 0) || max_level > 14)
+  // With the level from the duration, max_level is for a 5 s clip like an explicit level: at
+  // least the 6 that a 5 s clip starts from.
+  const int coarse = coarse_level == kCoarseLevelFromDuration ? 6 : coarse_level;
+  if (max_level < coarse || max_level > 14)
     return Fail(error,
                 "max_level must be between coarse_level and 14, got " + std::to_string(max_level));
   if (bspline_level < 0 || bspline_level > 14)

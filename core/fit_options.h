@@ -84,7 +84,8 @@ struct BasisOptions {
   /// that cannot fit the motion (L = 3 took 3 to 5 times the CPU of L = 6 on the bench's 5 s and
   /// 60 s clips, for about the same fit).
   int coarse_level = kCoarseLevelFromDuration;
-  /// K: wavelets of levels L <= j < K may be added (span V^K); shifted like L (capped at 14).
+  /// K: wavelets of levels L <= j < K may be added (span V^K); for a clip of up to 5 s, shifted
+  /// like L (capped at 14); at least L, or 6 with the level from the duration.
   int max_level = 8;
   int bspline_level = 5;  ///< Level of the fixed basis of Method::kBSpline.
   /// Solve each round in an equivalent basis: when every wavelet of levels L..J-1 is active,

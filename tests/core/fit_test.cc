@@ -67,6 +67,9 @@ TEST(StartBasis, DefaultLevelKeepsTheCoarseKnotsAtMostAnEighthOfASecondApartAnEx
   EXPECT_EQ(StartBasis(explicit_level, 20.0).coarse_level(), 5);
   EXPECT_EQ(StartBasis(explicit_level, 20.0).max_level(), 10);
   std::string error;
+  FitOptions shallow;
+  shallow.basis.max_level = 5;
+  EXPECT_FALSE(shallow.IsValid(&error)) << "max_level is for 5 s, which starts at level 6";
   explicit_level.basis.coarse_level = -2;
   EXPECT_FALSE(explicit_level.IsValid(&error));
   EXPECT_NE(error.find("coarse_level must be 0..12"), std::string::npos) << error;
