@@ -177,14 +177,11 @@ Eigen::MatrixXd SequentialPoses(const kinematics::Model& model,
 
 std::vector<std::vector<bool>> DeterminedDofs(const kinematics::Model& model,
                                               const Observations& observations) {
-  std::vector<std::vector<bool>> determined(observations.num_frames(),
-                                            std::vector<bool>(model.num_dofs(), false));
+  std::vector<std::vector<bool>> determined = ObservedDofs(model, observations);
   for (int k = 0; k < observations.num_frames(); ++k) {
-    const int begin = observations.frame_begin[k], end = observations.frame_begin[k + 1];
     // Fewer than 3 markers cannot fix even the base.
-    if (end - begin < 3) continue;
-    for (int i = begin; i < end; ++i) {
-      for (int dof : model.marker_dofs(observations.list[i].marker)) determined[k][dof] = true;
+    if (observations.frame_begin[k + 1] - observations.frame_begin[k] < 3) {
+      determined[k].assign(model.num_dofs(), false);
     }
   }
   return determined;

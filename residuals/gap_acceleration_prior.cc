@@ -45,14 +45,6 @@ bool GapAccelerationPrior::Evaluate(double const* const* parameters, double* res
   return true;
 }
 
-std::vector<std::vector<bool>> UnobservedDofs(const kinematics::Model& model, const Observations& observations) {
-  std::vector<std::vector<bool>> unobserved(observations.num_frames(), std::vector<bool>(model.num_dofs(), true));
-  for (const Observation& o : observations.list) {
-    for (int dof : model.marker_dofs(o.marker)) unobserved[o.frame][dof] = false;
-  }
-  return unobserved;
-}
-
 bool GapAccelerationPriorOptions::IsValid(std::string* error) const {
   std::ostringstream message;
   if (!(weight > 0) || !std::isfinite(weight)) {
@@ -70,19 +62,19 @@ int GapAccelerationPriorTerm::AddTo(const TermContext& context) const {
   const kinematics::Model& model = *context.model;
   const Observations& observations = *context.observations;
   const int frames = observations.num_frames();
-  const std::vector<std::vector<bool>> unobserved = UnobservedDofs(model, observations);
+  const std::vector<std::vector<bool>> observed = ObservedDofs(model, observations);
   // Per frame and DOF, whether it lies in a gap long enough and closed at both ends.
   std::vector<std::vector<bool>> in_gap(frames, std::vector<bool>(model.num_dofs(), false));
   const double min_frames = options_.min_gap_s * observations.rate;
   bool any = false;
   for (int dof = 0; dof < model.num_dofs(); ++dof) {
     for (int k = 0; k < frames;) {
-      if (!unobserved[k][dof]) {
+      if (observed[k][dof]) {
         ++k;
         continue;
       }
       int end = k;
-      while (end < frames && unobserved[end][dof]) ++end;
+      while (end < frames && !observed[end][dof]) ++end;
       if (k > 0 && end < frames && end - k >= min_frames) {
         for (int f = k; f < end; ++f) in_gap[f][dof] = true;
         any = true;

@@ -50,9 +50,6 @@ class GapAccelerationPrior : public ceres::CostFunction {
   int width_ = 0;
 };
 
-/// Per frame and DOF: true where no visible marker of `observations` depends on the DOF.
-std::vector<std::vector<bool>> UnobservedDofs(const kinematics::Model& model, const Observations& observations);
-
 struct GapAccelerationPriorOptions {
   double weight = 1e-5;    ///< w per frame, > 0.
   double min_gap_s = 0.5;  ///< Shorter gaps are left to the smoothness prior, s, >= 0.
@@ -62,7 +59,7 @@ struct GapAccelerationPriorOptions {
 };
 
 /// GapAccelerationPrior at every frame of every gap of at least min_gap_s: a run of frames where
-/// the DOF is unobserved (UnobservedDofs), not touching the clip's ends (there the weak velocity
+/// the DOF is unobserved (ObservedDofs false), not touching the clip's ends (there the weak velocity
 /// prior holds the joint).
 class GapAccelerationPriorTerm : public ResidualTerm {
  public:

@@ -1,5 +1,7 @@
 #include "residuals/observations.h"
 
+#include "kinematics/model.h"
+
 namespace wavefit::residuals {
 
 std::vector<double> Observations::NormalisedTimes() const {
@@ -9,6 +11,14 @@ std::vector<double> Observations::NormalisedTimes() const {
   // Exactly 1 at the last frame, whatever the rounding: the basis is evaluated there.
   if (!s.empty()) s.back() = 1.0;
   return s;
+}
+
+std::vector<std::vector<bool>> ObservedDofs(const kinematics::Model& model, const Observations& observations) {
+  std::vector<std::vector<bool>> observed(observations.num_frames(), std::vector<bool>(model.num_dofs(), false));
+  for (const Observation& o : observations.list) {
+    for (int dof : model.marker_dofs(o.marker)) observed[o.frame][dof] = true;
+  }
+  return observed;
 }
 
 }  // namespace wavefit::residuals

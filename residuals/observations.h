@@ -7,6 +7,10 @@
 #include <Eigen/Core>
 #include <vector>
 
+namespace wavefit::kinematics {
+class Model;
+}
+
 namespace wavefit::residuals {
 
 /// One visible marker measurement y*_j(t_k) (paper eq. 2): model marker j at frame k, metres,
@@ -34,5 +38,8 @@ struct Observations {
   /// Normalised time s in [0, 1] of every frame: s = (t - start_time) / duration.
   std::vector<double> NormalisedTimes() const;
 };
+
+/// Per frame and DOF: does some visible marker of the frame depend on the DOF?
+std::vector<std::vector<bool>> ObservedDofs(const kinematics::Model& model, const Observations& observations);
 
 }  // namespace wavefit::residuals

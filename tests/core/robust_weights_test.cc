@@ -94,9 +94,8 @@ TEST(RobustWeights, OutliersAndSwapsCostTheDefaultFitLittle) {
   EXPECT_LT(outliers_robust, 0.6);
   EXPECT_LT(swaps_robust, 0.6);
   // On clean data the loss discounts a few samples of the fast movements that the plain fit
-  // uses: it costs under 10 % against the plain fit of the same basis. The robust default must
-  // not be worse than the plain fit that was the default before it, which started from the
-  // 11 B-splines of level 3.
+  // uses: it costs under 10 % against the plain fit of the same basis, and it must not be worse
+  // than a plain fit from the coarse start of level 3 (11 B-splines).
   EXPECT_LT(clean_robust, 1.10 * clean_plain);
   {
     const kinematics::Model model = Performer();

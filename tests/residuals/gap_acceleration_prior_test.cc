@@ -108,11 +108,11 @@ int BlocksAdded(const GapAccelerationPriorOptions& options, int frames, int gap_
   std::string error;
   EXPECT_TRUE(testing::MakeTestModel(&model, &error)) << error;
   const Observations observations = TreeObservations(model, frames, gap_start, gap_end);
-  const std::vector<std::vector<bool>> gaps = UnobservedDofs(model, observations);
+  const std::vector<std::vector<bool>> observed = ObservedDofs(model, observations);
   *unobserved = 0;
   for (int k = 0; k < frames; ++k) {
     for (int dof = 0; dof < model.num_dofs(); ++dof) {
-      if (gaps[k][dof]) {
+      if (!observed[k][dof]) {
         EXPECT_EQ(dof, model.FindDof("wrist")) << "frame " << k;
         ++*unobserved;
       }

@@ -5,7 +5,7 @@
 // the joint RMS against the truth of fixed-lambda fits on a half-decade grid, and of
 // --lambda=auto for each variant of the selection (--variants), with its chosen lambda and its
 // cost (CPU seconds of selection and re-solve against those of the default fit). A variant
-// meets the targets at a seed when it is within 10 % of the grid's best at all three
+// meets the targets at a seed when it is within 10 % of the grid's best at all three
 // levels and better than the default at two of them; the last table counts the seeds.
 //
 // --mode=uncertainty: per seed (3 s, 1 mm noise, gaps, one 0.5 s limb dropout) the fraction of
