@@ -33,7 +33,7 @@ struct RoundSolve {
   Eigen::SparseMatrix<double, Eigen::RowMajor> jacobian;  // when asked for
 };
 
-// The level of the solve that gives the robust weights their start (before the level shift of
+// The level of the projection that gives the robust weights their start (before the level shift of
 // long clips): 11 B-splines over 5 s, too coarse to follow a label swap of 0.2 s or more.
 constexpr int kWeightLevel = 3;
 
@@ -219,10 +219,12 @@ bool FitAdaptive(const kinematics::Model& model,
   reweigh();
   // The start basis follows a motion to within 0.08 s, and so it can follow labels swapped for
   // half a second too, with the weights from the per-frame IK alone (robust, but a swap between
-  // markers of one body still bends it). The first weights come instead from a capped solve at
-  // the coarsest level, which cannot follow such a swap: there the swapped samples stand out.
-  // Where that basis misses fast movements too, the frames are unresolved and the IK's weights
-  // hold (see reweigh).
+  // markers of one body still bends it). The first weights come instead from the IK's poses
+  // projected onto the coarsest level, which cannot follow such a swap: there the swapped samples
+  // stand out. Where that basis misses fast movements, the frames are unresolved and the IK's
+  // weights hold (see reweigh). A Ceres solve at that level would not change the weights much:
+  // from the projection its Gauss-Newton steps overshoot, and most of a capped solve's
+  // iterations were rejected steps.
   const int weight_level = std::min(kWeightLevel + internal::LevelShift(observations.duration()),
                                     basis.coarse_level());
   if (reweight && adaptive && weight_level < basis.coarse_level()) {
@@ -230,11 +232,6 @@ bool FitAdaptive(const kinematics::Model& model,
     const Eigen::MatrixXd fine_coefficients = coefficients;
     basis = basis::MultiresolutionBasis(options.basis.degree, weight_level, weight_level);
     coefficients = InitialCoefficients(model, basis, frame_s, poses);
-    FitOptions weight_options = options;
-    weight_options.solver.ceres.max_num_iterations =
-        std::min(std::max(options.refinement.round_iterations, 1), options.solver.ceres.max_num_iterations);
-    residuals::TermParameters scratch;
-    SolveRound(model, weighted, weight_options, basis, &scratch, &coefficients);
     reweigh();
     basis = fine;
     coefficients = fine_coefficients;
@@ -260,8 +257,11 @@ bool FitAdaptive(const kinematics::Model& model,
                                  &coefficients);
   }
   residuals::TermParameters parameters;  // the terms' own blocks, carried from round to round
-  // The round with the lowest marker RMS: a last round that removed wavelets can end worse
-  // than the one before (the stop rule sees the loss, but the solution is already gone).
+  // The converged round with the lowest marker RMS: a last round that removed wavelets can end
+  // worse than the one before (the stop rule sees the loss, but the solution is already gone). A
+  // round stopped by the cap is no candidate: it has not traded the marker fit against the prior
+  // and the terms yet (with velocity limits, a capped first round far outside them fits the
+  // markers best).
   int best_round = -1;
   basis::MultiresolutionBasis best_basis = basis;
   Eigen::MatrixXd best_coefficients;
@@ -305,7 +305,8 @@ bool FitAdaptive(const kinematics::Model& model,
     summary.termination = solve.summary.termination;
     if (options.on_round) options.on_round(summary);
     result->rounds.push_back(std::move(summary));
-    if (best_round < 0 || errors.marker_rms_m < result->rounds[best_round].marker_rms_m) {
+    if (!unconverged &&
+        (best_round < 0 || errors.marker_rms_m < result->rounds[best_round].marker_rms_m)) {
       best_round = round;
       best_basis = basis;
       best_coefficients = coefficients;
