@@ -174,10 +174,12 @@ class ExportTest(unittest.TestCase):
         # is C2 with a piecewise constant x'''), plus the float32 rounding of positions and
         # velocities. x''' from differences of the float64 trajectory_acc.csv (joints) or third
         # differences of the positions (bodies: that difference averages x''' over 3 h and so
-        # misses a little of its peaks; a margin of 1.5 covers it).
+        # misses a little of its peaks; a margin of 1.5 covers it). The joints' difference of
+        # accelerations averages x''' over 2 h, which misses a little of it where a knot of a fine
+        # wavelet lies between two samples (up to 3 % measured): a margin of 1.1.
         _, acc = read_csv(os.path.join(self.out, "trajectory_acc.csv"))
         joint_jerk = np.abs((acc[2:, 7:] - acc[:-2, 7:]) / (2 * h)).max(axis=0)
-        for position, velocity, margin in (("joint_pos", "joint_vel", 1.01),
+        for position, velocity, margin in (("joint_pos", "joint_vel", 1.1),
                                            ("body_pos_w", "body_lin_vel_w", 1.5)):
             x = self.npz[position].astype(np.float64)
             v = self.npz[velocity].astype(np.float64)
