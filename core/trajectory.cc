@@ -3,8 +3,8 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <cstdio>
 
 #include "core/io/atomic_file.h"
 #include "core/io/csv.h"
@@ -223,15 +223,21 @@ bool WriteTrajectoryCsv(const std::string& path,
   std::string text = "time";
   for (const auto& name : names) text += "," + name;
   text += "\n";
+  // std::to_chars writes what printf's %.9g writes in the C locale, several times faster.
   char buffer[64];
+  auto append = [&](double value) {
+    const std::to_chars_result end =
+        std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, 9);
+    text.append(buffer, end.ptr);
+  };
+  text.reserve(text.size() + times.size() * (values.cols() + 1) * 16);
   for (size_t i = 0; i < times.size(); ++i) {
-    std::snprintf(buffer, sizeof(buffer), "%.9g", times[i]);
-    text += buffer;
+    append(times[i]);
     for (int d = 0; d < values.cols(); ++d) {
-      std::snprintf(buffer, sizeof(buffer), ",%.9g", values(i, d));
-      text += buffer;
+      text += ',';
+      append(values(i, d));
     }
-    text += "\n";
+    text += '\n';
   }
   return io::WriteFileAtomically(path, text, error);
 }

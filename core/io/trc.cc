@@ -1,5 +1,6 @@
 #include "core/io/trc.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -229,19 +230,28 @@ std::string FormatTrc(const MarkerData& data, const std::string& file_name) {
     out += "\tX" + n + "\tY" + n + "\tZ" + n;
   }
   out += "\n\n";
+  // std::to_chars writes what printf's %.9g and %.6f write in the C locale, several times faster
+  // (a long clip's file holds millions of numbers).
+  auto append = [&](double value, std::chars_format format, int precision) {
+    const std::to_chars_result end = std::to_chars(buffer, buffer + sizeof(buffer), value, format, precision);
+    out.append(buffer, end.ptr);
+  };
   for (int f = 0; f < frames; ++f) {
-    std::snprintf(buffer, sizeof(buffer), "%d\t%.9g", f + 1, data.time(f));
-    out += buffer;
+    out += std::to_string(f + 1);
+    out += '\t';
+    append(data.time(f), std::chars_format::general, 9);
     for (int k = 0; k < m; ++k) {
       if (!data.is_visible(f, k)) {
         out += "\tNaN\tNaN\tNaN";
         continue;
       }
       const Eigen::Vector3d& p = data.position(f, k);
-      std::snprintf(buffer, sizeof(buffer), "\t%.6f\t%.6f\t%.6f", p.x() * 1e3, p.y() * 1e3, p.z() * 1e3);
-      out += buffer;
+      for (int c = 0; c < 3; ++c) {
+        out += '\t';
+        append(p[c] * 1e3, std::chars_format::fixed, 6);
+      }
     }
-    out += "\n";
+    out += '\n';
   }
   return out;
 }
