@@ -32,6 +32,7 @@ std::shared_ptr<const BasisTrajectory> Resolve(const kinematics::Model& model,
                                                const BasisTrajectory& trajectory,
                                                const Eigen::MatrixXd& start,
                                                double lambda,
+                                               int iterations,
                                                std::map<std::string, std::vector<double>>* term_parameters,
                                                SolveSummary* summary) {
   BasisProblemOptions problem_options;
@@ -47,11 +48,8 @@ std::shared_ptr<const BasisTrajectory> Resolve(const kinematics::Model& model,
   problem.AddSmoothnessPrior(options.prior.order, lambda);
   problem.AddSmoothnessPrior(1, options.prior.velocity_lambda);
   for (const auto& term : options.terms) problem.AddTerm(*term);
-  // From the Gauss-Newton prediction one step remains (the linearisation's error): on a
-  // synthetic clip two Ceres iterations from it lowered the cost by 2e-5 relative in all, and
-  // each cost as much as the selection.
   ceres::Solver::Options solver = options.solver.ceres;
-  solver.max_num_iterations = std::min(solver.max_num_iterations, 1);
+  solver.max_num_iterations = std::min(solver.max_num_iterations, iterations);
   problem.Solve(solver, summary);
   for (const auto& [name, values] : parameters.values()) (*term_parameters)[name] = values;
   return std::make_shared<const BasisTrajectory>(problem.trajectory());
@@ -129,6 +127,10 @@ bool AutoLambdaOptions::IsValid(std::string* error) const {
     *error = "probes must be 1..1000, got " + std::to_string(probes);
     return false;
   }
+  if (final_iterations < 0 || final_iterations > 1000) {
+    *error = "final_iterations must be 0..1000, got " + std::to_string(final_iterations);
+    return false;
+  }
   return true;
 }
 
@@ -141,6 +143,7 @@ bool SelectLambda(const kinematics::Model& model,
                   LambdaSelection* selection,
                   std::string* error) {
   if (!auto_options.IsValid(error)) return false;
+  const auto started = Clock::now();
   const bool held_out = auto_options.criterion != LambdaCriterion::kGcv;
   const std::vector<std::vector<int>> folds =
       held_out ? HeldOutFolds(observations, auto_options) : std::vector<std::vector<int>>();
@@ -149,6 +152,7 @@ bool SelectLambda(const kinematics::Model& model,
                     held_out ? &folds : nullptr)) {
     return false;
   }
+  const auto linearised = Clock::now();
   *selection = LambdaSelection();
   selection->method = auto_options.criterion;
   selection->start_time = trajectory.start_time();
@@ -189,11 +193,13 @@ bool SelectLambda(const kinematics::Model& model,
 
   struct Point {
     double lambda, criterion, rss, trace;
+    double joint_change = 0, marker_change = 0;
+    Eigen::VectorXd step;  // GCV: H(lambda)^-1 g(lambda), the Gauss-Newton step is -step
   };
   std::vector<Point> points;
   auto evaluate = [&](double lambda) {
     const Eigen::VectorXd gradient = gradient_base + lambda * omega_c;
-    Point point{lambda, 0, 0, 0};
+    Point point{lambda, 0, 0, 0, 0, 0, Eigen::VectorXd()};
     for (size_t f = 0; f < bases.size(); ++f) {
       Eigen::Map<Eigen::VectorXd>(matrix.valuePtr(), matrix.nonZeros()) =
           Eigen::Map<const Eigen::VectorXd>(bases[f].valuePtr(), bases[f].nonZeros()) +
@@ -208,30 +214,37 @@ bool SelectLambda(const kinematics::Model& model,
         const Eigen::VectorXd delta = -factor.solve(gradient - fold.gradient);
         point.criterion += fold.squared_residual + 2 * fold.gradient.dot(delta) + delta.dot(fold.hessian * delta);
       } else {
-        const Eigen::VectorXd step = factor.solve(gradient);
-        point.rss = SquaredError(model, observations, fit.TrajectoryOf(fit.c - step, model.dof_names()));
+        point.step = factor.solve(gradient);
+        point.rss = SquaredError(model, observations, fit.TrajectoryOf(fit.c - point.step, model.dof_names()));
+        // The step's size in the joints (the basis is linear in the coefficients) and at the
+        // markers (its Gauss-Newton image, J_d step).
+        const Eigen::MatrixXd dq = fit.TrajectoryOf(point.step, model.dof_names()).Evaluate(observations.times, 0);
+        const int joints = static_cast<int>(dq.cols()) - 6;
+        if (joints > 0) point.joint_change = std::sqrt(dq.rightCols(joints).squaredNorm() / dq.rows() / joints);
+        point.marker_change = std::sqrt(std::max(point.step.dot(fit.data_hessian * point.step), 0.0) / n);
         // Hutchinson: tr(H^-1 A) ~ mean over probes z of z^T H^-1 A z (H symmetric).
         point.trace = (factor.solve(probes).cwiseProduct(data_probes)).sum() / auto_options.probes;
         point.criterion = point.trace < n ? n * point.rss / ((n - point.trace) * (n - point.trace))
                                           : std::numeric_limits<double>::infinity();
       }
     }
-    points.push_back(point);
     VLOG(1) << "lambda " << lambda << ": criterion " << point.criterion;
+    points.push_back(std::move(point));
   };
-  auto best = [&]() {
-    return std::min_element(points.begin(), points.end(), [](const Point& a, const Point& b) {
+  auto best_point = [&]() -> const Point& {
+    return *std::min_element(points.begin(), points.end(), [](const Point& a, const Point& b) {
       return a.criterion < b.criterion;
-    })->lambda;
+    });
   };
+  auto best = [&]() { return best_point().lambda; };
   const double step = 1.0 / auto_options.points_per_decade;  // decades
   const double low = std::log10(auto_options.min_lambda), high = std::log10(auto_options.max_lambda);
   auto inside = [&](double log_lambda) { return log_lambda > low - 1e-9 && log_lambda < high + 1e-9; };
-  auto evaluated = [&](double log_lambda) {
+  auto find = [&](double log_lambda) -> const Point* {
     for (const Point& point : points) {
-      if (std::abs(std::log10(point.lambda) - log_lambda) < 1e-6) return true;
+      if (std::abs(std::log10(point.lambda) - log_lambda) < 1e-6) return &point;
     }
-    return false;
+    return nullptr;
   };
   if (auto_options.full_grid) {
     const int count = static_cast<int>(std::floor((high - low) / step + 1e-9)) + 1;
@@ -247,7 +260,7 @@ bool SelectLambda(const kinematics::Model& model,
       const double at = std::log10(best());
       bool extended = false;
       for (double x : {at - step, at + step}) {
-        if (inside(x) && !evaluated(x)) {
+        if (inside(x) && find(x) == nullptr) {
           evaluate(std::pow(10.0, x));
           extended = true;
         }
@@ -255,10 +268,24 @@ bool SelectLambda(const kinematics::Model& model,
       if (!extended) break;
     }
   }
-  // The midpoints (in log lambda) on either side of the minimum.
   const double coarse = std::log10(best());
-  for (double side : {-0.5, 0.5}) {
-    if (inside(coarse + side * step)) evaluate(std::pow(10.0, coarse + side * step));
+  const Point* below = find(coarse - step);
+  const Point* above = find(coarse + step);
+  if (auto_options.refinement == LambdaRefinement::kParabola && below != nullptr && above != nullptr) {
+    // The vertex of the parabola through the minimum and its neighbours (in log lambda): within
+    // half a step of the minimum, since the middle value is the lowest. One evaluation where the
+    // midpoints take two; skipped when the vertex is the minimum itself.
+    const double f0 = best_point().criterion, fl = below->criterion, fh = above->criterion;
+    const double curvature = fl - 2 * f0 + fh;
+    if (std::isfinite(curvature) && curvature > 0) {
+      const double offset = 0.5 * step * (fl - fh) / curvature;
+      if (std::abs(offset) > 0.05 * step) evaluate(std::pow(10.0, coarse + offset));
+    }
+  } else {
+    // The midpoints (in log lambda) on either side of the minimum.
+    for (double side : {-0.5, 0.5}) {
+      if (inside(coarse + side * step)) evaluate(std::pow(10.0, coarse + side * step));
+    }
   }
   std::sort(points.begin(), points.end(), [](const Point& a, const Point& b) { return a.lambda < b.lambda; });
   for (const Point& point : points) {
@@ -266,6 +293,8 @@ bool SelectLambda(const kinematics::Model& model,
     selection->criterion.push_back(point.criterion);
     selection->rss_m2.push_back(point.rss);
     selection->effective_parameters.push_back(point.trace);
+    selection->joint_change_rad.push_back(point.joint_change);
+    selection->marker_change_m.push_back(point.marker_change);
   }
   selection->lambda = best();
   if (!std::isfinite(*std::min_element(selection->criterion.begin(), selection->criterion.end()))) {
@@ -273,20 +302,31 @@ bool SelectLambda(const kinematics::Model& model,
     return false;
   }
   // The full-data step at the chosen weight: started from it, the exact solve needs a Ceres
-  // iteration or two instead of walking from the default's solution.
-  const Eigen::SparseMatrix<double> full_base = aligned(fit.data_hessian + fit.fixed_hessian);
-  Eigen::Map<Eigen::VectorXd>(matrix.valuePtr(), matrix.nonZeros()) =
-      Eigen::Map<const Eigen::VectorXd>(full_base.valuePtr(), full_base.nonZeros()) +
-      selection->lambda * Eigen::Map<const Eigen::VectorXd>(omega.valuePtr(), omega.nonZeros());
-  factor.factorize(matrix);
+  // iteration or two instead of walking from the default's solution. GCV computed it at every
+  // weight; the held-out criteria factorised the reduced matrices only.
+  const auto searched = Clock::now();
+  Eigen::VectorXd full_step = best_point().step;
+  if (full_step.size() == 0) {
+    const Eigen::SparseMatrix<double> full_base = aligned(fit.data_hessian + fit.fixed_hessian);
+    Eigen::Map<Eigen::VectorXd>(matrix.valuePtr(), matrix.nonZeros()) =
+        Eigen::Map<const Eigen::VectorXd>(full_base.valuePtr(), full_base.nonZeros()) +
+        selection->lambda * Eigen::Map<const Eigen::VectorXd>(omega.valuePtr(), omega.nonZeros());
+    factor.factorize(matrix);
+    if (factor.info() == Eigen::Success) full_step = factor.solve(gradient_base + selection->lambda * omega_c);
+  }
   Eigen::MatrixXd solve_coefficients = trajectory.coefficients();
-  if (factor.info() == Eigen::Success) {
-    const Eigen::VectorXd step = factor.solve(gradient_base + selection->lambda * omega_c);
-    solve_coefficients = fit.TrajectoryOf(fit.c - step, model.dof_names()).coefficients();
+  selection->predicted_cost = std::numeric_limits<double>::quiet_NaN();
+  if (full_step.size() == fit.num_coefficients()) {
+    const Eigen::VectorXd predicted = fit.c - full_step;
+    selection->predicted_cost = fit.Cost(predicted, selection->lambda);
+    solve_coefficients = fit.TrajectoryOf(predicted, model.dof_names()).coefficients();
     const basis::LiftedBasis lifted(trajectory.basis());
     const bool lift = options.basis.lift_complete_levels && !options.compute_jacobian && lifted.lifts();
     if (lift) solve_coefficients = lifted.FromLifted(solve_coefficients);
   }
+  VLOG(1) << "lambda selection: linearise " << std::chrono::duration<double>(linearised - started).count()
+          << " s, " << points.size() << " weights " << std::chrono::duration<double>(searched - linearised).count()
+          << " s, prediction " << std::chrono::duration<double>(Clock::now() - searched).count() << " s";
   selection->predicted_coefficients = std::move(solve_coefficients);
   return true;
 }
@@ -324,10 +364,19 @@ bool ApplyAutoLambda(const kinematics::Model& model,
     kept = kept && std::abs(window.lambda / options.prior.lambda - 1) < 1e-9;
   }
   for (size_t i = 0; i < pieces.size() && !kept; ++i) {
+    const LambdaSelection& window = selection->windows[i];
+    const BasisTrajectory& own = *pieces[i].trajectory;
+    if (auto_options.final_iterations == 0 && std::isfinite(window.predicted_cost)) {
+      windows.push_back(std::make_shared<const BasisTrajectory>(own.basis(), window.predicted_coefficients,
+                                                                model.dof_names(), own.start_time(),
+                                                                own.duration()));
+      cost += window.predicted_cost;
+      continue;
+    }
     SolveSummary summary;
-    windows.push_back(Resolve(model, pieces[i].observations, options, *pieces[i].trajectory,
-                              selection->windows[i].predicted_coefficients, selection->windows[i].lambda,
-                              &term_parameters, &summary));
+    windows.push_back(Resolve(model, pieces[i].observations, options, own, window.predicted_coefficients,
+                              window.lambda, std::max(auto_options.final_iterations, 1), &term_parameters,
+                              &summary));
     result->iterations += summary.iterations;
     result->solver_seconds += summary.seconds;
     result->termination = summary.termination;

@@ -10,9 +10,12 @@
 // the default fit's final basis: each lambda is one Gauss-Newton step from the default
 // solution, c(lambda) = c - H(lambda)^-1 g(lambda) (one sparse LDL^T factorisation), RSS from
 // forward kinematics at c(lambda), and tr A by Hutchinson's estimator with the same seeded
-// Rademacher probes at every lambda (so the curve is smooth in lambda). The chosen lambda is
-// then solved exactly (Ceres, same basis, from the default solution), unless it is the fit's
-// own. GCV is the default (LambdaCriterion): on synthetic clips (tools/bench/bench_trust.cc,
+// Rademacher probes at every lambda (so the curve is smooth in lambda). The fit at the chosen
+// lambda is that Gauss-Newton step (final_iterations = 0, its cost evaluated exactly): on ten
+// seeded clips at three noise levels a Ceres iteration after it changed the joint RMS by at
+// most 1 % in 27 of 30 cases (4.7 % at worst, on a clip whose joints the markers leave
+// ambiguous) and cost a third to a half of a fit. The walk's minimum is refined by the vertex
+// of a parabola (one factorisation instead of two midpoints). GCV is the default (LambdaCriterion): on synthetic clips (tools/bench/bench_trust.cc,
 // six seeds at three noise levels) it chose as well as ten-fold cross-validation over held-out
 // single samples, and better than held-out spans (which over-smooth the joints where the data
 // are dense: their error is gap filling), at the cost of one factorisation per lambda and
@@ -29,6 +32,12 @@
 #include "kinematics/model.h"
 
 namespace wavefit::core {
+
+/// How the walk's minimum is refined.
+enum class LambdaRefinement {
+  kMidpoints,  ///< The two half-steps on either side of it.
+  kParabola,   ///< The vertex of the parabola through it and its neighbours.
+};
 
 /// What the grid minimises.
 enum class LambdaCriterion {
@@ -71,7 +80,11 @@ struct AutoLambdaOptions {
   double max_lambda = 1e-11;
   int points_per_decade = 2;
   bool full_grid = false;
+  LambdaRefinement refinement = LambdaRefinement::kParabola;
   int probes = 16;             ///< Hutchinson probes of tr A.
+  /// Ceres iterations at the chosen lambda, started from the Gauss-Newton prediction there;
+  /// 0: the prediction is the fit (its cost evaluated exactly, LinearizedFit::Cost).
+  int final_iterations = 0;
   uint32_t seed = 1;
 
   bool IsValid(std::string* error) const;
@@ -86,10 +99,16 @@ struct LambdaSelection {
   std::vector<double> criterion;        ///< V(lambda) or the held-out error, m^2
   std::vector<double> rss_m2;           ///< Squared marker error at each lambda, m^2 (GCV only).
   std::vector<double> effective_parameters;  ///< tr A at each lambda (GCV only).
+  /// GCV only: the Gauss-Newton step from the fit to each lambda, RMS over the frames and the
+  /// joints (not the floating base), rad, and RMS of its image at the marker coordinates, m.
+  std::vector<double> joint_change_rad;
+  std::vector<double> marker_change_m;
   double lambda = 0;  ///< The chosen (grid minimum of V).
   /// The Gauss-Newton step's coefficients at the chosen lambda, c - H(lambda)^-1 g(lambda), in
   /// the fit's basis (rows its active functions, columns DOFs): where the exact solve starts.
   Eigen::MatrixXd predicted_coefficients;
+  /// Ceres' cost at the prediction (prior at the chosen lambda); NaN when its factorisation failed.
+  double predicted_cost = 0;
 };
 
 struct AutoLambdaResult {

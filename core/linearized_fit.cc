@@ -12,6 +12,13 @@
 
 namespace wavefit::core {
 
+struct LinearizedFit::Problem {
+  residuals::TermParameters parameters;  // before `basis_problem`, which points to it
+  std::unique_ptr<BasisProblem> basis_problem;
+  std::vector<double*> blocks;
+  std::vector<ceres::ResidualBlockId> data, prior, fixed;
+};
+
 namespace {
 
 struct BlockSpan {
@@ -108,6 +115,27 @@ void Evaluate(ceres::Problem* problem,
 
 }  // namespace
 
+double LinearizedFit::Cost(const Eigen::VectorXd& x, double lambda) const {
+  CHECK(problem != nullptr) << "not made by LinearizeFit";
+  CHECK_EQ(x.size(), c.size());
+  ceres::Problem* ceres_problem = problem->basis_problem->mutable_problem();
+  // The coefficient blocks are one contiguous array in c's order (CoefficientBlocks).
+  Eigen::Map<Eigen::VectorXd> values(problem->blocks.front(), c.size());
+  values = x;
+  auto part = [&](const std::vector<ceres::ResidualBlockId>& residuals) {
+    if (residuals.empty()) return 0.0;
+    ceres::Problem::EvaluateOptions options;
+    options.parameter_blocks = problem->blocks;
+    options.residual_blocks = residuals;
+    double cost = 0;
+    ceres_problem->Evaluate(options, &cost, nullptr, nullptr, nullptr);
+    return cost;
+  };
+  const double cost = part(problem->data) + lambda * part(problem->prior) + part(problem->fixed);
+  values = c;
+  return cost;
+}
+
 Eigen::SparseMatrix<double> LinearizedFit::Hessian(double lambda) const {
   return data_hessian + fixed_hessian + lambda * omega;
 }
@@ -142,10 +170,12 @@ bool LinearizeFit(const kinematics::Model& model,
   problem_options.marker_loss = options.marker_loss;
   problem_options.lift_complete_levels = options.basis.lift_complete_levels && !options.compute_jacobian;
   problem_options.num_threads = options.solver.num_threads;
-  residuals::TermParameters parameters;
+  auto kept = std::make_shared<LinearizedFit::Problem>();
+  residuals::TermParameters& parameters = kept->parameters;
   for (const auto& [name, values] : term_parameters) parameters.Block(name, values);
-  BasisProblem problem(
+  kept->basis_problem = std::make_unique<BasisProblem>(
       model, observations, trajectory.basis(), trajectory.coefficients(), problem_options, &parameters);
+  BasisProblem& problem = *kept->basis_problem;
   const int num_data = problem.AddObservations();
   const int num_prior = problem.AddSmoothnessPrior(options.prior.order, 1.0);
   problem.AddSmoothnessPrior(1, options.prior.velocity_lambda);
@@ -173,6 +203,10 @@ bool LinearizeFit(const kinematics::Model& model,
            &prior_gradient);
   Evaluate(problem.mutable_problem(), blocks, {first + num_data + num_prior, residuals.end()}, n,
            &scratch, &out.fixed_hessian, &out.fixed_gradient);
+  kept->blocks = blocks;
+  kept->data.assign(first, first + num_data);
+  kept->prior.assign(first + num_data, first + num_data + num_prior);
+  kept->fixed.assign(first + num_data + num_prior, residuals.end());
   VLOG(1) << "linearise: evaluate " << std::chrono::duration<double>(std::chrono::steady_clock::now() - built).count() << " s";
   out.folds.clear();
   if (folds != nullptr) {
@@ -190,6 +224,7 @@ bool LinearizeFit(const kinematics::Model& model,
   out.num_data = 3 * static_cast<int>(observations.list.size());
   out.start_time = trajectory.start_time();
   out.duration = trajectory.duration();
+  out.problem = std::move(kept);
   return true;
 }
 

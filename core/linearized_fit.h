@@ -54,7 +54,16 @@ struct LinearizedFit {
   double start_time = 0;  ///< s, of the basis' normalised time 0.
   double duration = 1;    ///< s
 
+  /// The problem the parts were evaluated on (for Cost).
+  struct Problem;
+  std::shared_ptr<Problem> problem;
+
   int num_coefficients() const { return static_cast<int>(c.size()); }
+  /// Ceres' cost of the fit's problem (1/2 the sum of squares, the robust loss applied) at
+  /// coefficients x (same order as c) with the prior at `lambda`: the exact cost, not the
+  /// quadratic model's. Evaluates the problem LinearizeFit built, so its model, observations
+  /// and trajectory must still be alive. @pre made by LinearizeFit.
+  double Cost(const Eigen::VectorXd& x, double lambda) const;
   /// H(lambda).
   Eigen::SparseMatrix<double> Hessian(double lambda) const;
   /// g(lambda).

@@ -42,7 +42,8 @@ DEFINE_string(variants,
               "default",
               "Auto-lambda variants, semicolon-separated, each name=key:value,... with keys criterion "
               "(held_out_spans|held_out_samples|gcv), folds, evaluated (folds held out), span (s), min, max "
-              "(lambda range), ppd (points per decade); 'default' alone is AutoLambdaOptions().");
+              "(lambda range), ppd (points per decade), probes (Hutchinson), iterations (of the final solve), refine "
+              "(midpoints|parabola); 'default' alone is AutoLambdaOptions().");
 
 DEFINE_bool(per_dof, false, "Uncertainty mode: print each joint's coverage.");
 
@@ -140,6 +141,14 @@ std::vector<Variant> ParseVariants(const std::string& text) {
           o.max_lambda = std::stod(value);
         } else if (key == "ppd") {
           o.points_per_decade = std::stoi(value);
+        } else if (key == "probes") {
+          o.probes = std::stoi(value);
+        } else if (key == "iterations") {
+          o.final_iterations = std::stoi(value);
+        } else if (key == "refine") {
+          if (value == "parabola") o.refinement = core::LambdaRefinement::kParabola;
+          else if (value == "midpoints") o.refinement = core::LambdaRefinement::kMidpoints;
+          else Die("refine must be parabola or midpoints, got " + value);
         } else {
           Die("variant " + variant.name + ": unknown key " + key);
         }
@@ -214,6 +223,12 @@ void LambdaMode(const kinematics::Model& model) {
         if (rms <= 1.1 * best) ++near[i];
         if (rms < at_default) ++better[i];
         std::printf(" %.2g | %.3f | %.2f |", selection.windows[0].lambda, rms, cost);
+        const core::LambdaSelection& w = selection.windows[0];
+        for (size_t p = 0; p < w.lambdas.size(); ++p) {
+          std::fprintf(stderr, "point %u %.1f %s %.3g V %.6g trace %.1f dq %.4f dm %.4f\n", seed, noise,
+                       variants[i].name.c_str(), w.lambdas[p], w.criterion[p], w.effective_parameters[p],
+                       w.joint_change_rad[p] * 180 / M_PI, w.marker_change_m[p] * 1e3);
+        }
       }
       ++cases;
       std::printf("\n");
