@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <glog/logging.h>
 #include <random>
 #include <set>
@@ -85,9 +86,11 @@ void Evaluate(ceres::Problem* problem,
   // J^T J accumulated into a dense scratch, one dense product per run of rows with the same
   // columns (the rows of a residual block, often of several): the product vectorises, and only
   // its result is scattered, where a row-by-row accumulation scattered every multiply. Several
-  // times faster than Eigen's sparse product here too.
+  // times faster than Eigen's sparse product here too. Only the lower triangle is formed (a
+  // rank update, half the products and scatters) and the scratch is left zero for the next
+  // call: clearing the whole n x n array each time cost as much as the products.
   using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  scratch->setZero(num_coefficients, num_coefficients);
+  if (scratch->rows() != num_coefficients) scratch->setZero(num_coefficients, num_coefficients);
   Eigen::MatrixXd product;
   for (int row = 0; row < crs.num_rows;) {
     const int begin = crs.rows[row];
@@ -100,16 +103,52 @@ void Evaluate(ceres::Problem* problem,
     const Eigen::Map<const RowBlock> block(crs.values.data() + begin, end - row, width);
     row = end;
     if (width == 0 || block.isZero(0.0)) continue;  // e.g. the soft limits away from the limits
-    product.noalias() = block.transpose() * block;
-    for (int a = 0; a < width; ++a) {
-      double* column = scratch->data() + static_cast<Eigen::Index>(crs.cols[begin + a]) * num_coefficients;
-      for (int b = 0; b < width; ++b) column[crs.cols[begin + b]] += product(b, a);
+    const int* cols = crs.cols.data() + begin;
+    if (std::adjacent_find(cols, cols + width, std::greater_equal<int>()) == cols + width) {
+      // Increasing columns: the local lower triangle is the global one.
+      product.setZero(width, width);
+      product.selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
+      for (int a = 0; a < width; ++a) {
+        double* column = scratch->data() + static_cast<Eigen::Index>(cols[a]) * num_coefficients;
+        for (int b = a; b < width; ++b) column[cols[b]] += product(b, a);
+      }
+    } else {
+      product.noalias() = block.transpose() * block;
+      for (int a = 0; a < width; ++a) {
+        double* column = scratch->data() + static_cast<Eigen::Index>(cols[a]) * num_coefficients;
+        for (int b = 0; b < width; ++b) {
+          if (cols[b] >= cols[a]) column[cols[b]] += product(b, a);
+        }
+      }
     }
   }
   VLOG(1) << "evaluate " << crs.num_rows << " rows, " << crs.values.size() << " nonzeros: "
           << std::chrono::duration<double>(t1 - t0).count() << " s, product "
           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() << " s";
-  *hessian = scratch->sparseView(1.0, 0.0);
+  // The lower triangle read out column by column (and cleared), then mirrored.
+  std::vector<int> outer(num_coefficients + 1, 0), inner;
+  std::vector<double> values;
+  for (int j = 0; j < num_coefficients; ++j) {
+    double* column = scratch->data() + static_cast<Eigen::Index>(j) * num_coefficients;
+    for (int i = j; i < num_coefficients; ++i) {
+      if (column[i] != 0.0) {
+        inner.push_back(i);
+        values.push_back(column[i]);
+        column[i] = 0.0;
+      }
+    }
+    outer[j + 1] = static_cast<int>(inner.size());
+  }
+  const Eigen::Map<const Eigen::SparseMatrix<double>> lower(
+      num_coefficients, num_coefficients, static_cast<Eigen::Index>(values.size()), outer.data(), inner.data(),
+      values.data());
+  const Eigen::SparseMatrix<double> upper = lower.transpose();
+  *hessian = lower + upper;
+  for (int k = 0; k < hessian->outerSize(); ++k) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(*hessian, k); it; ++it) {
+      if (it.row() == it.col()) it.valueRef() *= 0.5;
+    }
+  }
   *gradient = Eigen::Map<const Eigen::VectorXd>(g.data(), static_cast<int>(g.size()));
 }
 

@@ -31,7 +31,10 @@ bool WindowSigma(const kinematics::Model& model,
   if (!LinearizeFit(model, piece.observations, options, *piece.trajectory, term_parameters, &fit, error)) {
     return false;
   }
+  const auto linearised = Clock::now();
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(fit.Hessian(options.prior.lambda));
+  VLOG(1) << "uncertainty: linearise " << std::chrono::duration<double>(linearised - t0).count() << " s, factor "
+          << std::chrono::duration<double>(Clock::now() - linearised).count() << " s, " << ldlt.matrixL().nestedExpression().nonZeros() << " in L";
   if (ldlt.info() != Eigen::Success) {
     *error = "uncertainty: the Gauss-Newton matrix is not positive definite";
     return false;

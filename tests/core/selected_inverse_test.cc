@@ -40,5 +40,37 @@ TEST(SelectedInverse, MatchesTheDenseInverseOnThePatternOfTheMatrix) {
   }
 }
 
+// Groups of columns with one pattern (as the coefficients of one basis function on one chain):
+// the factor has supernodes of several columns, which the inversion treats as dense blocks.
+TEST(SelectedInverse, MatchesTheDenseInverseWithGroupedColumns) {
+  for (uint32_t seed = 1; seed <= 3; ++seed) {
+    std::mt19937 random(seed);
+    std::uniform_real_distribution<double> value(-1, 1);
+    const int blocks = 25, size = 4;
+    const Eigen::MatrixXd pattern = Eigen::MatrixXd(RandomSpd(blocks, seed));
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(blocks * size, blocks * size);
+    for (int i = 0; i < blocks; ++i) {
+      for (int j = 0; j < blocks; ++j) {
+        if (pattern(i, j) == 0) continue;
+        for (int r = 0; r < size; ++r) {
+          for (int c = 0; c < size; ++c) a(i * size + r, j * size + c) = value(random);
+        }
+      }
+    }
+    const Eigen::MatrixXd dense = a * a.transpose() + Eigen::MatrixXd::Identity(blocks * size, blocks * size);
+    const Eigen::SparseMatrix<double> h = dense.sparseView();
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(h);
+    ASSERT_EQ(ldlt.info(), Eigen::Success);
+    const SelectedInverse z(ldlt);
+    const Eigen::MatrixXd inverse = dense.inverse();
+    for (int k = 0; k < h.outerSize(); ++k) {
+      for (Eigen::SparseMatrix<double>::InnerIterator it(h, k); it; ++it) {
+        EXPECT_NEAR(z(it.row(), it.col()), inverse(it.row(), it.col()), 1e-9 * inverse.cwiseAbs().maxCoeff())
+            << "seed " << seed << " entry " << it.row() << "," << it.col();
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace wavefit::core::internal

@@ -40,7 +40,7 @@ void MakeCase(uint32_t seed, Case* c) {
   ASSERT_TRUE(FitTrajectory(c->model, c->observations, c->options, &c->fit, &error)) << error;
 }
 
-// Calibration is a rate over samples: pooled over two clips (each printed), the truth lies within
+// Calibration is a rate over samples: on each of two clips and pooled, the truth lies within
 // 2 sigma for 90-98 % of the joint samples.
 TEST(ComputeUncertainty, TruthWithinTwoSigmaAtACalibratedRateAndSigmaGrowsInTheDropout) {
   int pooled_inside = 0, pooled_total = 0;
@@ -95,6 +95,8 @@ TEST(ComputeUncertainty, TruthWithinTwoSigmaAtACalibratedRateAndSigmaGrowsInTheD
     pooled_inside += inside;
     pooled_total += total;
     EXPECT_GE(ratio, 3.0) << "seed " << seed;
+    EXPECT_GE(coverage, 0.90) << "seed " << seed;
+    EXPECT_LE(coverage, 0.98) << "seed " << seed;
     // The noise is 1 mm per coordinate; the residual estimate should see it.
     EXPECT_NEAR(u.residual_sigma_m[0], 1e-3, 0.3e-3);
   }
