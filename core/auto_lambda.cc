@@ -123,6 +123,14 @@ bool AutoLambdaOptions::IsValid(std::string* error) const {
     *error = "span_s must be > 0";
     return false;
   }
+  if (!(trace_factor >= 1) || !(trace_factor <= 3)) {
+    *error = "trace_factor must be 1..3";
+    return false;
+  }
+  if (!(max_joint_per_marker >= 0) || !std::isfinite(max_joint_per_marker)) {
+    *error = "max_joint_per_marker must be >= 0 (0: off)";
+    return false;
+  }
   if (probes < 1 || probes > 1000) {
     *error = "probes must be 1..1000, got " + std::to_string(probes);
     return false;
@@ -194,12 +202,13 @@ bool SelectLambda(const kinematics::Model& model,
   struct Point {
     double lambda, criterion, rss, trace;
     double joint_change = 0, marker_change = 0;
+    bool admissible = true;
     Eigen::VectorXd step;  // GCV: H(lambda)^-1 g(lambda), the Gauss-Newton step is -step
   };
   std::vector<Point> points;
   auto evaluate = [&](double lambda) {
     const Eigen::VectorXd gradient = gradient_base + lambda * omega_c;
-    Point point{lambda, 0, 0, 0, 0, 0, Eigen::VectorXd()};
+    Point point{lambda, 0, 0, 0, 0, 0, true, Eigen::VectorXd()};
     for (size_t f = 0; f < bases.size(); ++f) {
       Eigen::Map<Eigen::VectorXd>(matrix.valuePtr(), matrix.nonZeros()) =
           Eigen::Map<const Eigen::VectorXd>(bases[f].valuePtr(), bases[f].nonZeros()) +
@@ -224,15 +233,22 @@ bool SelectLambda(const kinematics::Model& model,
         point.marker_change = std::sqrt(std::max(point.step.dot(fit.data_hessian * point.step), 0.0) / n);
         // Hutchinson: tr(H^-1 A) ~ mean over probes z of z^T H^-1 A z (H symmetric).
         point.trace = (factor.solve(probes).cwiseProduct(data_probes)).sum() / auto_options.probes;
-        point.criterion = point.trace < n ? n * point.rss / ((n - point.trace) * (n - point.trace))
-                                          : std::numeric_limits<double>::infinity();
+        const double left = n - auto_options.trace_factor * point.trace;
+        point.criterion = left > 0 ? n * point.rss / (left * left) : std::numeric_limits<double>::infinity();
+        point.admissible = !(auto_options.max_joint_per_marker > 0) ||
+                           std::abs(lambda / options.prior.lambda - 1) < 1e-9 ||
+                           point.joint_change <= auto_options.max_joint_per_marker * point.marker_change;
       }
     }
     VLOG(1) << "lambda " << lambda << ": criterion " << point.criterion;
     points.push_back(std::move(point));
   };
+  // The lowest criterion among the admissible weights (all, if none is).
   auto best_point = [&]() -> const Point& {
-    return *std::min_element(points.begin(), points.end(), [](const Point& a, const Point& b) {
+    const bool any = std::any_of(points.begin(), points.end(), [](const Point& p) { return p.admissible; });
+    return *std::min_element(points.begin(), points.end(), [&](const Point& a, const Point& b) {
+      const bool a_in = a.admissible || !any, b_in = b.admissible || !any;
+      if (a_in != b_in) return a_in;
       return a.criterion < b.criterion;
     });
   };
@@ -295,9 +311,10 @@ bool SelectLambda(const kinematics::Model& model,
     selection->effective_parameters.push_back(point.trace);
     selection->joint_change_rad.push_back(point.joint_change);
     selection->marker_change_m.push_back(point.marker_change);
+    selection->admissible.push_back(point.admissible);
   }
   selection->lambda = best();
-  if (!std::isfinite(*std::min_element(selection->criterion.begin(), selection->criterion.end()))) {
+  if (!std::isfinite(best_point().criterion)) {
     *error = "no lambda of the grid gave a finite cross-validation criterion";
     return false;
   }

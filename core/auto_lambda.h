@@ -81,6 +81,17 @@ struct AutoLambdaOptions {
   int points_per_decade = 2;
   bool full_grid = false;
   LambdaRefinement refinement = LambdaRefinement::kParabola;
+  /// GCV's tr A is weighed by this factor, n RSS / (n - factor tr A)^2 (1: plain GCV; above 1
+  /// counters its known tendency to under-smooth).
+  double trace_factor = 1.0;
+  /// GCV: a weight whose Gauss-Newton step moves the joints by more than this per marker
+  /// coordinate moved (RMS rad / RMS m) is not chosen (the fit's own always may be): such a step
+  /// goes along directions the markers barely see, where a lower criterion at the markers says
+  /// little about the joints. 3 degrees per millimetre: on 20 seeded clips at three noise levels
+  /// the steps to the picks 1.8-2.1x worse than the fixed default moved 3-8 degrees per
+  /// millimetre, almost all others 0.3-2 (two steps of 3.4 and 5.1 that helped are lost too).
+  /// 0: off.
+  double max_joint_per_marker = 3.0 * (3.14159265358979323846 / 180.0) / 1e-3;
   int probes = 16;             ///< Hutchinson probes of tr A.
   /// Ceres iterations at the chosen lambda, started from the Gauss-Newton prediction there;
   /// 0: the prediction is the fit (its cost evaluated exactly, LinearizedFit::Cost).
@@ -103,6 +114,8 @@ struct LambdaSelection {
   /// joints (not the floating base), rad, and RMS of its image at the marker coordinates, m.
   std::vector<double> joint_change_rad;
   std::vector<double> marker_change_m;
+  /// Whether each weight could be chosen (AutoLambdaOptions::max_joint_per_marker).
+  std::vector<bool> admissible;
   double lambda = 0;  ///< The chosen (grid minimum of V).
   /// The Gauss-Newton step's coefficients at the chosen lambda, c - H(lambda)^-1 g(lambda), in
   /// the fit's basis (rows its active functions, columns DOFs): where the exact solve starts.

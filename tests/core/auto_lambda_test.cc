@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/linearized_fit.h"
 #include "core/synth.h"
 #include "tests/core/fit_test_support.h"
 
@@ -95,6 +96,72 @@ TEST(SelectLambda, CriterionHasAnInteriorMinimumAndTheTraceFallsWithLambda) {
   EXPECT_EQ(by_samples.lambda, by_samples.lambdas[std::min_element(by_samples.criterion.begin(),
                                                                    by_samples.criterion.end()) -
                                                   by_samples.criterion.begin()]);
+}
+
+// The prediction's cost is evaluated on the linearisation's problem: at the fit's own
+// coefficients and weight it is Ceres' final cost of the fit. (With the robust loss applied as
+// fixed weights, the default, the fit's problem is the weighted one and the linearisation's
+// the loss itself: the two costs differ.)
+TEST(LinearizedFit, CostAtTheFitIsTheFitsFinalCost) {
+  const kinematics::Model model = Performer();
+  const SynthCapture capture = Capture(model, 1.0, 5);
+  const Observations observations = ObservationsOf(model, capture.markers);
+  FitOptions options = DefaultOptions();
+  options.marker_loss.reweight = false;
+  FitResult fit;
+  std::string error;
+  ASSERT_TRUE(FitTrajectory(model, observations, options, &fit, &error)) << error;
+  LinearizedFit linearized;
+  ASSERT_TRUE(LinearizeFit(model, observations, options, dynamic_cast<const BasisTrajectory&>(*fit.trajectory),
+                           fit.term_parameters, &linearized, &error))
+      << error;
+  EXPECT_NEAR(linearized.Cost(linearized.c, options.prior.lambda), fit.final_cost, 1e-9 * fit.final_cost);
+  // Doubling the weight adds the prior's cost once more: positive, and the data part unchanged.
+  const double prior = linearized.Cost(linearized.c, 2 * options.prior.lambda) - fit.final_cost;
+  EXPECT_GT(prior, 0);
+  EXPECT_NEAR(linearized.Cost(linearized.c, 0), fit.final_cost - prior, 1e-9 * fit.final_cost);
+}
+
+// A clip whose markers leave joints ambiguous (seed 10, 1 mm): plain GCV walks to a weight
+// whose step moves the joints several degrees per millimetre at the markers, and its joint
+// error doubles against the fixed default; the step bound keeps a weight near the default's.
+TEST(SelectLambda, StepBoundKeepsAWeightTheMarkersCannotJudge) {
+  const kinematics::Model model = Performer();
+  const SynthCapture capture = Capture(model, 1.0, 10);
+  const Observations observations = ObservationsOf(model, capture.markers);
+  const FitOptions options = DefaultOptions();
+  FitResult fit;
+  std::string error;
+  ASSERT_TRUE(FitTrajectory(model, observations, options, &fit, &error)) << error;
+  const double at_default = JointRmsDeg(*fit.trajectory, capture);
+  AutoLambdaOptions plain;
+  plain.max_joint_per_marker = 0;
+  FitResult unbounded = fit, bounded = fit;
+  AutoLambdaResult plain_selection, bounded_selection;
+  ASSERT_TRUE(ApplyAutoLambda(model, observations, options, WindowOptions{}, plain, &unbounded, &plain_selection,
+                              &error))
+      << error;
+  ASSERT_TRUE(ApplyAutoLambda(model, observations, options, WindowOptions{}, AutoLambdaOptions{}, &bounded,
+                              &bounded_selection, &error))
+      << error;
+  const double unbounded_rms = JointRmsDeg(*unbounded.trajectory, capture);
+  const double bounded_rms = JointRmsDeg(*bounded.trajectory, capture);
+  std::printf("default %.3f deg; plain GCV lambda %.3g: %.3f deg; bounded lambda %.3g: %.3f deg\n", at_default,
+              plain_selection.windows[0].lambda, unbounded_rms, bounded_selection.windows[0].lambda, bounded_rms);
+  EXPECT_GT(unbounded_rms, 1.5 * at_default);
+  EXPECT_LE(bounded_rms, 1.1 * at_default);
+  // The choice is admissible, its step within the bound, and some weight tried was not.
+  const LambdaSelection& w = bounded_selection.windows[0];
+  ASSERT_EQ(w.admissible.size(), w.lambdas.size());
+  const size_t chosen = std::find(w.lambdas.begin(), w.lambdas.end(), w.lambda) - w.lambdas.begin();
+  ASSERT_LT(chosen, w.lambdas.size());
+  EXPECT_TRUE(w.admissible[chosen]);
+  EXPECT_NE(std::find(w.admissible.begin(), w.admissible.end(), false), w.admissible.end());
+  for (size_t i = 0; i < w.lambdas.size(); ++i) {
+    if (w.lambdas[i] == options.prior.lambda) continue;
+    EXPECT_EQ(w.admissible[i], w.joint_change_rad[i] <= AutoLambdaOptions{}.max_joint_per_marker * w.marker_change_m[i])
+        << "at " << w.lambdas[i];
+  }
 }
 
 TEST(SelectLambda, RejectsAnInvalidGrid) {

@@ -43,7 +43,8 @@ DEFINE_string(variants,
               "Auto-lambda variants, semicolon-separated, each name=key:value,... with keys criterion "
               "(held_out_spans|held_out_samples|gcv), folds, evaluated (folds held out), span (s), min, max "
               "(lambda range), ppd (points per decade), probes (Hutchinson), iterations (of the final solve), refine "
-              "(midpoints|parabola); 'default' alone is AutoLambdaOptions().");
+              "(midpoints|parabola), gamma (GCV's trace factor), amp (the joint step per marker step allowed, deg per "
+              "mm); 'default' alone is AutoLambdaOptions().");
 
 DEFINE_bool(per_dof, false, "Uncertainty mode: print each joint's coverage.");
 
@@ -141,6 +142,10 @@ std::vector<Variant> ParseVariants(const std::string& text) {
           o.max_lambda = std::stod(value);
         } else if (key == "ppd") {
           o.points_per_decade = std::stoi(value);
+        } else if (key == "gamma") {
+          o.trace_factor = std::stod(value);
+        } else if (key == "amp") {
+          o.max_joint_per_marker = std::stod(value) * (M_PI / 180) / 1e-3;  // deg per mm
         } else if (key == "probes") {
           o.probes = std::stoi(value);
         } else if (key == "iterations") {
@@ -198,6 +203,7 @@ void LambdaMode(const kinematics::Model& model) {
         if (!core::FitTrajectory(model, observations, fixed, &fit, &error)) Die(error);
         if (lambda == options.prior.lambda) default_cpu = CpuSeconds() - cpu_start;
         const double rms = JointRmsDeg(*fit.trajectory, capture);
+        std::fprintf(stderr, "fixed %u %.1f %.3g %.5f\n", seed, noise, lambda, rms);
         if (rms < best) {
           best = rms;
           best_lambda = lambda;
@@ -225,9 +231,10 @@ void LambdaMode(const kinematics::Model& model) {
         std::printf(" %.2g | %.3f | %.2f |", selection.windows[0].lambda, rms, cost);
         const core::LambdaSelection& w = selection.windows[0];
         for (size_t p = 0; p < w.lambdas.size(); ++p) {
-          std::fprintf(stderr, "point %u %.1f %s %.3g V %.6g trace %.1f dq %.4f dm %.4f\n", seed, noise,
-                       variants[i].name.c_str(), w.lambdas[p], w.criterion[p], w.effective_parameters[p],
-                       w.joint_change_rad[p] * 180 / M_PI, w.marker_change_m[p] * 1e3);
+          std::fprintf(stderr, "point %u %.1f %s %.3g V %.6g trace %.1f dq %.4f dm %.4f rss %.6g n %d\n", seed,
+                       noise, variants[i].name.c_str(), w.lambdas[p], w.criterion[p], w.effective_parameters[p],
+                       w.joint_change_rad[p] * 180 / M_PI, w.marker_change_m[p] * 1e3, w.rss_m2[p],
+                       3 * static_cast<int>(observations.list.size()));
         }
       }
       ++cases;
