@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <glog/logging.h>
 #include <random>
 #include <set>
@@ -11,6 +12,13 @@
 #include "core/basis_problem.h"
 
 namespace wavefit::core {
+
+struct LinearizedFit::Problem {
+  residuals::TermParameters parameters;  // before `basis_problem`, which points to it
+  std::unique_ptr<BasisProblem> basis_problem;
+  std::vector<double*> blocks;
+  std::vector<ceres::ResidualBlockId> data, prior, fixed;
+};
 
 namespace {
 
@@ -78,9 +86,11 @@ void Evaluate(ceres::Problem* problem,
   // J^T J accumulated into a dense scratch, one dense product per run of rows with the same
   // columns (the rows of a residual block, often of several): the product vectorises, and only
   // its result is scattered, where a row-by-row accumulation scattered every multiply. Several
-  // times faster than Eigen's sparse product here too.
+  // times faster than Eigen's sparse product here too. Only the lower triangle is formed (a
+  // rank update, half the products and scatters) and the scratch is left zero for the next
+  // call: clearing the whole n x n array each time cost as much as the products.
   using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  scratch->setZero(num_coefficients, num_coefficients);
+  if (scratch->rows() != num_coefficients) scratch->setZero(num_coefficients, num_coefficients);
   Eigen::MatrixXd product;
   for (int row = 0; row < crs.num_rows;) {
     const int begin = crs.rows[row];
@@ -93,20 +103,77 @@ void Evaluate(ceres::Problem* problem,
     const Eigen::Map<const RowBlock> block(crs.values.data() + begin, end - row, width);
     row = end;
     if (width == 0 || block.isZero(0.0)) continue;  // e.g. the soft limits away from the limits
-    product.noalias() = block.transpose() * block;
-    for (int a = 0; a < width; ++a) {
-      double* column = scratch->data() + static_cast<Eigen::Index>(crs.cols[begin + a]) * num_coefficients;
-      for (int b = 0; b < width; ++b) column[crs.cols[begin + b]] += product(b, a);
+    const int* cols = crs.cols.data() + begin;
+    if (std::adjacent_find(cols, cols + width, std::greater_equal<int>()) == cols + width) {
+      // Increasing columns: the local lower triangle is the global one.
+      product.setZero(width, width);
+      product.selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
+      for (int a = 0; a < width; ++a) {
+        double* column = scratch->data() + static_cast<Eigen::Index>(cols[a]) * num_coefficients;
+        for (int b = a; b < width; ++b) column[cols[b]] += product(b, a);
+      }
+    } else {
+      product.noalias() = block.transpose() * block;
+      for (int a = 0; a < width; ++a) {
+        double* column = scratch->data() + static_cast<Eigen::Index>(cols[a]) * num_coefficients;
+        for (int b = 0; b < width; ++b) {
+          if (cols[b] >= cols[a]) column[cols[b]] += product(b, a);
+        }
+      }
     }
   }
   VLOG(1) << "evaluate " << crs.num_rows << " rows, " << crs.values.size() << " nonzeros: "
           << std::chrono::duration<double>(t1 - t0).count() << " s, product "
           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() << " s";
-  *hessian = scratch->sparseView(1.0, 0.0);
+  // The lower triangle read out column by column (and cleared), then mirrored.
+  std::vector<int> outer(num_coefficients + 1, 0), inner;
+  std::vector<double> values;
+  for (int j = 0; j < num_coefficients; ++j) {
+    double* column = scratch->data() + static_cast<Eigen::Index>(j) * num_coefficients;
+    for (int i = j; i < num_coefficients; ++i) {
+      if (column[i] != 0.0) {
+        inner.push_back(i);
+        values.push_back(column[i]);
+        column[i] = 0.0;
+      }
+    }
+    outer[j + 1] = static_cast<int>(inner.size());
+  }
+  const Eigen::Map<const Eigen::SparseMatrix<double>> lower(
+      num_coefficients, num_coefficients, static_cast<Eigen::Index>(values.size()), outer.data(), inner.data(),
+      values.data());
+  const Eigen::SparseMatrix<double> upper = lower.transpose();
+  *hessian = lower + upper;
+  for (int k = 0; k < hessian->outerSize(); ++k) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(*hessian, k); it; ++it) {
+      if (it.row() == it.col()) it.valueRef() *= 0.5;
+    }
+  }
   *gradient = Eigen::Map<const Eigen::VectorXd>(g.data(), static_cast<int>(g.size()));
 }
 
 }  // namespace
+
+double LinearizedFit::Cost(const Eigen::VectorXd& x, double lambda) const {
+  CHECK(problem != nullptr) << "not made by LinearizeFit";
+  CHECK_EQ(x.size(), c.size());
+  ceres::Problem* ceres_problem = problem->basis_problem->mutable_problem();
+  // The coefficient blocks are one contiguous array in c's order (CoefficientBlocks).
+  Eigen::Map<Eigen::VectorXd> values(problem->blocks.front(), c.size());
+  values = x;
+  auto part = [&](const std::vector<ceres::ResidualBlockId>& residuals) {
+    if (residuals.empty()) return 0.0;
+    ceres::Problem::EvaluateOptions options;
+    options.parameter_blocks = problem->blocks;
+    options.residual_blocks = residuals;
+    double cost = 0;
+    ceres_problem->Evaluate(options, &cost, nullptr, nullptr, nullptr);
+    return cost;
+  };
+  const double cost = part(problem->data) + lambda * part(problem->prior) + part(problem->fixed);
+  values = c;
+  return cost;
+}
 
 Eigen::SparseMatrix<double> LinearizedFit::Hessian(double lambda) const {
   return data_hessian + fixed_hessian + lambda * omega;
@@ -142,10 +209,12 @@ bool LinearizeFit(const kinematics::Model& model,
   problem_options.marker_loss = options.marker_loss;
   problem_options.lift_complete_levels = options.basis.lift_complete_levels && !options.compute_jacobian;
   problem_options.num_threads = options.solver.num_threads;
-  residuals::TermParameters parameters;
+  auto kept = std::make_shared<LinearizedFit::Problem>();
+  residuals::TermParameters& parameters = kept->parameters;
   for (const auto& [name, values] : term_parameters) parameters.Block(name, values);
-  BasisProblem problem(
+  kept->basis_problem = std::make_unique<BasisProblem>(
       model, observations, trajectory.basis(), trajectory.coefficients(), problem_options, &parameters);
+  BasisProblem& problem = *kept->basis_problem;
   const int num_data = problem.AddObservations();
   const int num_prior = problem.AddSmoothnessPrior(options.prior.order, 1.0);
   problem.AddSmoothnessPrior(1, options.prior.velocity_lambda);
@@ -173,6 +242,10 @@ bool LinearizeFit(const kinematics::Model& model,
            &prior_gradient);
   Evaluate(problem.mutable_problem(), blocks, {first + num_data + num_prior, residuals.end()}, n,
            &scratch, &out.fixed_hessian, &out.fixed_gradient);
+  kept->blocks = blocks;
+  kept->data.assign(first, first + num_data);
+  kept->prior.assign(first + num_data, first + num_data + num_prior);
+  kept->fixed.assign(first + num_data + num_prior, residuals.end());
   VLOG(1) << "linearise: evaluate " << std::chrono::duration<double>(std::chrono::steady_clock::now() - built).count() << " s";
   out.folds.clear();
   if (folds != nullptr) {
@@ -190,6 +263,7 @@ bool LinearizeFit(const kinematics::Model& model,
   out.num_data = 3 * static_cast<int>(observations.list.size());
   out.start_time = trajectory.start_time();
   out.duration = trajectory.duration();
+  out.problem = std::move(kept);
   return true;
 }
 
