@@ -106,6 +106,10 @@ RigidMates MakeRigidMates(const kinematics::Model& model, const Observations& ob
   return rigid;
 }
 
+// A frame the fit followed part of the way is evidence of a swap when the exchanged RMS is below
+// this fraction of the labelled one.
+constexpr double kFollowedRatio = 0.5;
+
 constexpr int kMinRigidMates = 2;  // one mate's distance leaves a whole sphere of places
 
 // RMS over the visible mates of marker j at frame k, except `skip_a` and `skip_b`, of how far the
@@ -149,11 +153,14 @@ double RigidThreshold(const Observations& observations,
   return std::max(options.min_outlier_m, options.outlier_factor * Median(errors));
 }
 
-std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
-                                 const Observations& observations,
-                                 const SampleGrid& grid,
-                                 double threshold,
-                                 const DataQualityOptions& options) {
+// One pass of the swap search on the labelling `grid` holds.
+// `rejected` gets the candidates that lost to an overlapping one sharing a marker.
+std::vector<LabelSwap> FindSwapsOnce(const kinematics::Model& model,
+                                     const Observations& observations,
+                                     const SampleGrid& grid,
+                                     double threshold,
+                                     const DataQualityOptions& options,
+                                     std::vector<LabelSwap>* rejected) {
   const double t2 = threshold * threshold;
   const RigidMates rigid = MakeRigidMates(model, observations, grid);
   const double rigid_threshold = RigidThreshold(observations, grid, rigid, options);
@@ -171,11 +178,20 @@ std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
       std::vector<double> labelled(grid.frames, 0), exchanged(grid.frames, 0);
       std::vector<double> rigid_labelled(grid.frames, 0), rigid_exchanged(grid.frames, 0);
       std::vector<int> count(grid.frames, 0), rigid_count(grid.frames, 0);
+      // Frames where both labels are wrong and one of them holds the other's sample: inside three
+      // labels in a cycle no exchange of two explains both, and a later pass undoes the rest.
+      std::vector<bool> partial(grid.frames, false);
       for (int k = 0; k < grid.frames; ++k) {
         const int oa = grid.observation[grid.at(k, a)], ob = grid.observation[grid.at(k, b)];
         if (oa < 0 && ob < 0) continue;
         const Eigen::Vector3d& ha = grid.predicted[grid.at(k, a)];
         const Eigen::Vector3d& hb = grid.predicted[grid.at(k, b)];
+        if (oa >= 0 && ob >= 0) {
+          const Eigen::Vector3d& ya = observations.list[oa].y_W;
+          const Eigen::Vector3d& yb = observations.list[ob].y_W;
+          const bool both_wrong = (ya - ha).squaredNorm() > t2 && (yb - hb).squaredNorm() > t2;
+          partial[k] = both_wrong && ((ya - hb).squaredNorm() < t2 || (yb - ha).squaredNorm() < t2);
+        }
         if (oa >= 0) {
           const Eigen::Vector3d& y = observations.list[oa].y_W;
           labelled[k] += (y - ha).squaredNorm();
@@ -194,6 +210,11 @@ std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
         } else if (mean_exchanged < t2 && mean_exchanged < 0.25 * mean_labelled) {
           state[k] = 1;
         }
+        // Where the fit followed the swapped labels part of the way on both sides (two markers
+        // each alone on its body, the hands' LFIN and RFIN: the robust loss keeps some of their
+        // samples), neither labelling fits, but the exchange still explains the samples far
+        // better; the fit's outliers there are the swap's samples.
+        const bool exchange_explains = mean_exchanged < kFollowedRatio * kFollowedRatio * mean_labelled;
         // The rigid evidence, per label whose body has enough other markers in view: does the
         // label's own sample keep the body's distances, or the other label's sample?
         bool rigid_for = false, rigid_against = false;
@@ -217,7 +238,9 @@ std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
         // Where the labels fit, they stand: distances cannot tell a body from its mirror image
         // (on a symmetric head, exchanging the front pair looks like exchanging the back pair).
         if (state[k] == 0 && rigid_for && !rigid_against) state[k] = 1;
+        if (state[k] == 0 && exchange_explains && !rigid_against) state[k] = 1;
       }
+      int run_floor = 0;  // frames before it belong to the previous run
       for (int k = 0; k < grid.frames;) {
         if (state[k] != 1) {
           ++k;
@@ -234,6 +257,19 @@ std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
           swap.marker_b = b;
           swap.start = k;
           swap.end = last + 1;
+          // Next to the evidence, up to the frames against it, the frames where neither labelling
+          // fits but the exchange fits better also belong to the swap: the fit has followed one
+          // label there (a head turned to the swapped front marker while the back markers are
+          // hidden, its other label's sample taken for an outlier), or three labels cycle.
+          auto belongs = [&](int f) {
+            return state[f] == 0 && count[f] > 0 && (partial[f] || exchanged[f] < labelled[f]);
+          };
+          for (int f = swap.end; f < j && (count[f] == 0 || belongs(f)); ++f) {
+            if (count[f] > 0) swap.end = f + 1;
+          }
+          for (int f = swap.start - 1; f >= run_floor && state[f] != -1 && (count[f] == 0 || belongs(f)); --f) {
+            if (count[f] > 0) swap.start = f;
+          }
           swap.evidence_frames = evidence;
           double sum_labelled = 0, sum_exchanged = 0, sum_rigid_labelled = 0, sum_rigid_exchanged = 0;
           int samples = 0, rigid_samples = 0;
@@ -262,24 +298,29 @@ std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
             drops.push_back(sum_labelled - sum_exchanged + sum_rigid_labelled - sum_rigid_exchanged);
           }
         }
-        k = last + 1;
+        k = std::max(last + 1, j);
+        run_floor = k;
       }
     }
   }
-  // A marker takes part in at most one swap at a time: the best-supported candidates win.
+  // A marker takes part in at most one swap of a pass at a time: a candidate stands only if no
+  // better-supported one overlaps it with a marker in common, even one that lost in turn (its
+  // samples may be that one's, which comes back in a later pass once the winner is undone).
   std::vector<size_t> order(candidates.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return drops[x] > drops[y]; });
   std::vector<LabelSwap> swaps;
+  std::vector<LabelSwap> better;
   for (size_t i : order) {
     const LabelSwap& c = candidates[i];
     bool conflict = false;
-    for (const LabelSwap& s : swaps) {
+    for (const LabelSwap& s : better) {
       const bool shares = c.marker_a == s.marker_a || c.marker_a == s.marker_b || c.marker_b == s.marker_a ||
                           c.marker_b == s.marker_b;
       if (shares && c.start < s.end && s.start < c.end) conflict = true;
     }
-    if (!conflict) swaps.push_back(c);
+    (conflict ? rejected : &swaps)->push_back(c);
+    better.push_back(c);
   }
   std::sort(swaps.begin(), swaps.end(), [](const LabelSwap& x, const LabelSwap& y) {
     return std::tie(x.start, x.marker_a, x.marker_b) < std::tie(y.start, y.marker_a, y.marker_b);
@@ -287,30 +328,79 @@ std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
   return swaps;
 }
 
-std::vector<OutlierSample> FindOutliers(const Observations& observations,
-                                        const SampleGrid& grid,
-                                        const std::vector<LabelSwap>& swaps,
-                                        const DataQualityOptions& options,
-                                        double* outlier_threshold) {
-  // The residual of each sample against the marker it belongs to once the swaps are undone.
-  std::vector<Eigen::Vector3d> residual(grid.observation.size(), Eigen::Vector3d::Zero());
-  std::vector<bool> valid(grid.observation.size(), false);
-  std::vector<int> owner(grid.observation.size());
-  for (int k = 0; k < grid.frames; ++k) {
-    for (int j = 0; j < grid.markers; ++j) owner[grid.at(k, j)] = j;
-  }
+// The labelling with `swaps` undone, in their order.
+void UndoSwaps(const std::vector<LabelSwap>& swaps, SampleGrid* grid) {
   for (const LabelSwap& swap : swaps) {
     for (int k = swap.start; k < swap.end; ++k) {
-      owner[grid.at(k, swap.marker_a)] = swap.marker_b;
-      owner[grid.at(k, swap.marker_b)] = swap.marker_a;
+      std::swap(grid->observation[grid->at(k, swap.marker_a)], grid->observation[grid->at(k, swap.marker_b)]);
     }
   }
+}
+
+// Swaps that overlap and share a marker compose: two of them leave three labels in a cycle over
+// their overlap, which no exchange of two labels undoes, so a single pass finds at most one of
+// them. Each pass searches the labelling the earlier passes left, and its swaps are undone after
+// theirs.
+constexpr int kMaxSwapPasses = 3;
+
+std::vector<LabelSwap> FindSwaps(const kinematics::Model& model,
+                                 const Observations& observations,
+                                 const SampleGrid& grid,
+                                 double threshold,
+                                 const DataQualityOptions& options,
+                                 SampleGrid* undone) {
+  *undone = grid;
+  std::vector<LabelSwap> swaps, rejected;
+  for (int pass = 0; pass < kMaxSwapPasses; ++pass) {
+    std::vector<LabelSwap> found = FindSwapsOnce(model, observations, *undone, threshold, options, &rejected);
+    if (pass > 0) {
+      // Only the other half of a composition: a swap overlapping an earlier one with one marker in
+      // common, or a candidate an earlier pass set aside for one. Anything else a later pass
+      // finds re-exchanges what an earlier pass undid (a span the fit had followed) or would have
+      // been found in the first pass.
+      auto overlaps = [](const LabelSwap& x, const LabelSwap& y) { return x.start < y.end && y.start < x.end; };
+      auto shared = [](const LabelSwap& x, const LabelSwap& y) {
+        return (x.marker_a == y.marker_a || x.marker_a == y.marker_b) +
+               (x.marker_b == y.marker_a || x.marker_b == y.marker_b);
+      };
+      found.erase(std::remove_if(found.begin(),
+                                 found.end(),
+                                 [&](const LabelSwap& c) {
+                                   for (const LabelSwap& s : swaps) {
+                                     if (shared(c, s) == 2 && overlaps(c, s)) return true;
+                                   }
+                                   for (const LabelSwap& s : swaps) {
+                                     if (shared(c, s) == 1 && overlaps(c, s)) return false;
+                                   }
+                                   for (const LabelSwap& r : rejected) {
+                                     if (shared(c, r) == 2 && overlaps(c, r)) return false;
+                                   }
+                                   return true;
+                                 }),
+                  found.end());
+    }
+    if (found.empty()) break;
+    for (LabelSwap& swap : found) swap.pass = pass;
+    UndoSwaps(found, undone);
+    swaps.insert(swaps.end(), found.begin(), found.end());
+  }
+  return swaps;
+}
+
+std::vector<OutlierSample> FindOutliers(const Observations& observations,
+                                        const SampleGrid& grid,
+                                        const DataQualityOptions& options,
+                                        double* outlier_threshold) {
+  // The residual of each sample against the marker it belongs to once the swaps are undone
+  // (`grid` holds that labelling).
+  std::vector<Eigen::Vector3d> residual(grid.observation.size(), Eigen::Vector3d::Zero());
+  std::vector<bool> valid(grid.observation.size(), false);
   std::vector<Eigen::Vector3d> position(grid.observation.size(), Eigen::Vector3d::Zero());
   for (int k = 0; k < grid.frames; ++k) {
     for (int j = 0; j < grid.markers; ++j) {
       const int o = grid.observation[grid.at(k, j)];
       if (o < 0) continue;
-      const size_t target = grid.at(k, owner[grid.at(k, j)]);
+      const size_t target = grid.at(k, j);
       position[target] = observations.list[o].y_W;
       residual[target] = observations.list[o].y_W - grid.predicted[target];
       valid[target] = true;
@@ -449,8 +539,9 @@ DataQuality AnalyseDataQuality(const kinematics::Model& model,
   }
   quality.median_residual_m = Median(norms);
   quality.threshold_m = std::max(options.min_outlier_m, options.outlier_factor * quality.median_residual_m);
-  quality.swaps = FindSwaps(model, observations, grid, quality.threshold_m, options);
-  quality.outliers = FindOutliers(observations, grid, quality.swaps, options, &quality.outlier_threshold_m);
+  SampleGrid undone;
+  quality.swaps = FindSwaps(model, observations, grid, quality.threshold_m, options, &undone);
+  quality.outliers = FindOutliers(observations, undone, options, &quality.outlier_threshold_m);
   const int min_frames = std::max(1, static_cast<int>(std::lround(options.min_dropout_s * observations.rate)));
   for (int j = 0; j < grid.markers; ++j) {
     std::vector<bool> visible(grid.frames);
@@ -491,6 +582,7 @@ nlohmann::ordered_json DataQualityJson(const kinematics::Model& model,
   for (const LabelSwap& s : quality.swaps) {
     Json entry = {{"markers", {markers[s.marker_a].name, markers[s.marker_b].name}}};
     AddSpan(observations, s.start, s.end, &entry);
+    entry["pass"] = s.pass;
     entry["evidence_frames"] = s.evidence_frames;
     entry["rms_labelled_m"] = s.rms_labelled_m;
     entry["rms_exchanged_m"] = s.rms_exchanged_m;

@@ -15,11 +15,19 @@
 //    them and their median distances over the clip; the frame is evidence of a swap when the
 //    label's own sample is off them by more than T_r and the other label's sample is on them
 //    (within T_r and half the first), with T_r = max(min_outlier_m, outlier_factor * the median
-//    of that RMS over all samples). A swap is a run of at least min_swap_frames evidence frames
-//    with no frame against; when both markers are on one body, its fit residual must also drop
-//    when the labels are exchanged (distances alone cannot tell a body from its mirror image).
-//    Its span runs from the first to the last evidence frame. Overlapping candidates sharing a marker keep the larger drop (fit and
-//    rigid, summed).
+//    of that RMS over all samples). Where the fit followed both labels part of the way (two
+//    markers each alone on its body), a frame whose exchanged RMS is below half the labelled
+//    one is evidence too, unless the rigid distances hold the labels. A swap is a run of at
+//    least min_swap_frames evidence frames with no frame against; when both markers are on one
+//    body, its fit residual must also drop when the labels are exchanged (distances alone cannot
+//    tell a body from its mirror image). Its span runs from the first to the last evidence frame,
+//    widened over the neighbouring frames, short of one against, where neither labelling fits
+//    but the exchange fits better or one label holds the other's sample. A candidate stands if
+//    no candidate with a larger drop (fit and rigid, summed) overlaps it with a marker in common.
+//    Swaps that overlap and share a marker compose (three labels in a cycle over the overlap,
+//    which no exchange of two undoes), so the search runs in passes: each on the labels as the
+//    earlier passes left them, a later pass keeping only swaps that overlap an earlier one with
+//    one marker in common or that an earlier pass set aside.
 //  - outliers, after undoing the swaps: with d = |r - the median residual of the same marker's
 //    visible samples within neighbourhood_frames| and T_o = max(min_outlier_m, outlier_factor *
 //    median d), samples with |r| > T_o and d > T_o (a sample that only shares its neighbours'
@@ -76,6 +84,10 @@ struct LabelSwap {
   int marker_b = -1;
   int start = 0;
   int end = 0;
+  /// Swaps are undone in list order, pass by pass: a swap of pass p > 0 exchanges the labels as
+  /// the earlier passes left them. Overlapping swaps that share a marker (three labels in a cycle
+  /// over their overlap) take two passes.
+  int pass = 0;
   int evidence_frames = 0;
   /// RMS marker residual of the pair's visible samples in the span, labels as given and
   /// exchanged, m: the evidence (their difference is the residual drop).
@@ -105,7 +117,7 @@ struct DataQuality {
   double threshold_m = 0;          ///< T, of the swaps.
   double outlier_threshold_m = 0;  ///< T_o.
   std::vector<OutlierSample> outliers;  ///< By frame, then marker.
-  std::vector<LabelSwap> swaps;         ///< By start frame.
+  std::vector<LabelSwap> swaps;         ///< By pass, then start frame (the order they are undone).
   std::vector<io::MarkerSpan> dropouts; ///< Model markers, by marker then start.
   std::vector<BridgedInterval> bridged; ///< By DOF, then start.
 };

@@ -233,6 +233,52 @@ TEST(DataQuality, ASwapWithAMarkerAloneOnItsBodyIsFoundWhereTheFitFollowedIt) {
   EXPECT_LT(swap.rms_exchanged_m, swap.rms_labelled_m);
 }
 
+TEST(DataQuality, ThreeLabelsInACycleAreDescribedByTwoPassesAndUndone) {
+  // Two swaps of 1 s sharing RFIN overlap for 0.5 s: there RWRA holds RFIN's sample, RFIN
+  // RWRB's and RWRB RWRA's, which no exchange of two labels undoes. Against the true
+  // trajectory, undoing the reported swaps in their order must give every label its own sample
+  // back, and none of the cycle's samples may be reported as an outlier.
+  SynthOptions synth;
+  synth.duration_s = 3;
+  synth.noise_mm = 1;
+  synth.seed = 3;
+  SynthCapture capture = Synthesize(synth);
+  const int a = Model().FindMarker("RWRA"), b = Model().FindMarker("RWRB"), f = Model().FindMarker("RFIN");
+  const int m = capture.markers.num_markers();  // synth writes the model's markers in order
+  auto exchange = [&](int x, int y, int start, int end) {
+    for (int k = start; k < end; ++k) {
+      std::swap(capture.markers.positions[static_cast<size_t>(k) * m + x],
+                capture.markers.positions[static_cast<size_t>(k) * m + y]);
+    }
+  };
+  exchange(a, f, 40, 100);
+  exchange(b, f, 70, 130);
+  const Observations observations = testing::ObservationsOf(Model(), capture.markers);
+  const DataQuality quality = AnalyseDataQuality(Model(), observations, capture.truth);
+  EXPECT_TRUE(quality.outliers.empty()) << quality.outliers.size() << " outliers, the first at frame "
+                                        << quality.outliers[0].frame;
+  for (const LabelSwap& s : quality.swaps) {
+    std::printf("swap %s-%s [%d, %d) pass %d\n", Model().markers()[s.marker_a].name.c_str(),
+                Model().markers()[s.marker_b].name.c_str(), s.start, s.end, s.pass);
+  }
+  ASSERT_GE(quality.swaps.size(), 2u);
+  EXPECT_TRUE(std::any_of(quality.swaps.begin(), quality.swaps.end(), [](const LabelSwap& s) { return s.pass > 0; }));
+  for (size_t i = 1; i < quality.swaps.size(); ++i) EXPECT_LE(quality.swaps[i - 1].pass, quality.swaps[i].pass);
+  io::MarkerData cleaned = capture.markers;
+  std::vector<int> identity(Model().num_markers());
+  for (int j = 0; j < Model().num_markers(); ++j) identity[j] = j;
+  CleanMarkerData(quality, identity, &cleaned);
+  double worst = 0;
+  std::vector<Eigen::Vector3d> p_WM;
+  for (int k = 0; k < cleaned.num_frames(); ++k) {
+    kinematics::MarkerPositions(Model(), capture.truth.row(k).transpose(), &p_WM);
+    for (int j : {a, b, f}) {
+      if (cleaned.is_visible(k, j)) worst = std::max(worst, (cleaned.position(k, j) - p_WM[j]).norm());
+    }
+  }
+  EXPECT_LT(worst, 0.01);
+}
+
 TEST(DataQuality, ACleanClipHasNoSwapsNoOutliersAndNoRankDeficientFrames) {
   SynthOptions options;
   options.noise_mm = 1;
