@@ -233,6 +233,46 @@ TEST(DataQuality, ASwapWithAMarkerAloneOnItsBodyIsFoundWhereTheFitFollowedIt) {
   EXPECT_LT(swap.rms_exchanged_m, swap.rms_labelled_m);
 }
 
+TEST(DataQuality, LongSwapsOfHandMarkersTheDefaultFitFollowedAreFound) {
+  // tools/bench_data_quality.sh's clip 5 with 1 s swaps: RWRA-RFIN and RWRB-RFIN overlap (three
+  // labels cycle for 0.1 s), and RFIN-LFIN are each alone on their body, so the fit follows both
+  // part of the way and takes many of their samples for outliers.
+  SynthOptions synth = Corrupted(5, 250);
+  synth.swap_s = 1.0;
+  const SynthCapture capture = Synthesize(synth);
+  const Observations observations = testing::ObservationsOf(Model(), capture.markers);
+  FitOptions options;
+  options.terms = testing::DefaultTerms();
+  FitResult result;
+  std::string error;
+  ASSERT_TRUE(FitTrajectory(Model(), observations, options, &result, &error)) << error;
+  const DataQuality quality =
+      AnalyseDataQuality(Model(), observations, result.trajectory->Evaluate(observations.times, 0));
+  const nlohmann::json truth = nlohmann::json::parse(capture.description_json);
+  const auto& markers = Model().markers();
+  int lone_start = -1, lone_end = -1;
+  for (const auto& s : truth["swaps"]) {
+    const std::set<std::string> pair = {s["markers"][0].get<std::string>(), s["markers"][1].get<std::string>()};
+    if (!pair.count("RFIN")) continue;
+    const int start = s["start"], end = s["end"];
+    if (pair.count("LFIN")) lone_start = start, lone_end = end;
+    const bool found = std::any_of(quality.swaps.begin(), quality.swaps.end(), [&](const LabelSwap& x) {
+      return pair == std::set<std::string>{markers[x.marker_a].name, markers[x.marker_b].name} && x.start < end &&
+             start < x.end;
+    });
+    EXPECT_TRUE(found) << *pair.begin() << "-" << *pair.rbegin() << " [" << start << ", " << end << ")";
+  }
+  // Inside the RFIN-LFIN swap, few of the 120 samples are taken for outliers once it is undone
+  // (about 20 when it is not found).
+  ASSERT_GE(lone_start, 0);
+  int outliers = 0;
+  for (const OutlierSample& o : quality.outliers) {
+    const std::string& name = markers[o.marker].name;
+    outliers += (name == "RFIN" || name == "LFIN") && o.frame >= lone_start && o.frame < lone_end;
+  }
+  EXPECT_LE(outliers, 8);
+}
+
 TEST(DataQuality, ThreeLabelsInACycleAreDescribedByTwoPassesAndUndone) {
   // Two swaps of 1 s sharing RFIN overlap for 0.5 s: there RWRA holds RFIN's sample, RFIN
   // RWRB's and RWRB RWRA's, which no exchange of two labels undoes. Against the true
