@@ -246,9 +246,12 @@ std::vector<LabelSwap> FindSwapsOnce(const kinematics::Model& model,
           ++k;
           continue;
         }
+        // A frame with one of the two labels in view, where that label fits, does not end a
+        // run: a fit that followed the swap part of the way (a head turned towards the swapped
+        // front marker while the other is hidden) fits one label either way.
         int last = k, evidence = 0;
         int j = k;
-        for (; j < grid.frames && state[j] != -1; ++j) {
+        for (; j < grid.frames && (state[j] != -1 || count[j] < 2); ++j) {
           if (state[j] == 1) last = j, ++evidence;
         }
         if (evidence >= options.min_swap_frames) {

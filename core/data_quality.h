@@ -18,9 +18,10 @@
 //    of that RMS over all samples). Where the fit followed both labels part of the way (two
 //    markers each alone on its body), a frame whose exchanged RMS is below half the labelled
 //    one is evidence too, unless the rigid distances hold the labels. A swap is a run of at
-//    least min_swap_frames evidence frames with no frame against; when both markers are on one
-//    body, its fit residual must also drop when the labels are exchanged (distances alone cannot
-//    tell a body from its mirror image). Its span runs from the first to the last evidence frame,
+//    least min_swap_frames evidence frames with no frame against in which both labels are in
+//    view (with one label in view, a fit that followed the swap fits it either way); when both
+//    markers are on one body, its fit residual must also drop when the labels are exchanged
+//    (distances alone cannot tell a body from its mirror image). Its span runs from the first to the last evidence frame,
 //    widened over the neighbouring frames, short of one against, where neither labelling fits
 //    but the exchange fits better or one label holds the other's sample. A candidate stands if
 //    no candidate with a larger drop (fit and rigid, summed) overlaps it with a marker in common.
