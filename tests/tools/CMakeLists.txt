@@ -49,6 +49,14 @@ if(TARGET wavefit)
   endif()
 endif()
 
+# tools/score_data_quality.py on hand-made reports (composed swaps, 3-label cycles): plain python3.
+find_program(WAVEFIT_SCORER_PYTHON3 NAMES python3)
+if(WAVEFIT_SCORER_PYTHON3)
+  add_test(NAME tools_score_data_quality_test
+    COMMAND ${WAVEFIT_SCORER_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/score_data_quality_test.py)
+  set_tests_properties(tools_score_data_quality_test PROPERTIES TIMEOUT 120)
+endif()
+
 # The exports (motion.npz, coordinates.mot, unitree.csv) read back with numpy, a few seconds.
 if(TARGET wavefit)
   find_program(WAVEFIT_EXPORT_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
