@@ -153,8 +153,8 @@ double RigidThreshold(const Observations& observations,
   return std::max(options.min_outlier_m, options.outlier_factor * Median(errors));
 }
 
-// One pass of the swap search on the labelling `grid` holds.
-// `rejected` gets the candidates that lost to an overlapping one sharing a marker.
+// One pass of the swap search on the labelling `grid` holds. `rejected` gets the candidates that
+// a better-supported one overlapping them with a marker in common kept out.
 std::vector<LabelSwap> FindSwapsOnce(const kinematics::Model& model,
                                      const Observations& observations,
                                      const SampleGrid& grid,
