@@ -11,6 +11,7 @@
 #include "basis/lifting.h"
 #include "core/basis_problem.h"
 #include "core/fit_errors.h"
+#include "core/internal/robust_weights.h"
 #include "core/linearized_fit.h"
 
 namespace wavefit::core {
@@ -19,9 +20,21 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double SquaredError(const kinematics::Model& model, const Observations& observations, const Trajectory& trajectory) {
-  const FitErrors errors = ComputeFitErrors(model, observations, trajectory);
-  return errors.marker_rms_m * errors.marker_rms_m * errors.observations;
+// The squared marker error, each observation's weighted by `weights` when given (the data part
+// of a reweighted linearisation, LinearizedFit::weights), m^2.
+double SquaredError(const kinematics::Model& model,
+                    const Observations& observations,
+                    const Trajectory& trajectory,
+                    const std::vector<double>& weights) {
+  if (weights.empty()) {
+    const FitErrors errors = ComputeFitErrors(model, observations, trajectory);
+    return errors.marker_rms_m * errors.marker_rms_m * errors.observations;
+  }
+  const std::vector<double> norms =
+      internal::ResidualNorms(model, observations, trajectory.Evaluate(observations.times, 0));
+  double sum = 0;
+  for (size_t i = 0; i < norms.size(); ++i) sum += weights[i] * norms[i] * norms[i];
+  return sum;
 }
 
 // Solves the fit's problem at `lambda` on the trajectory's basis from the coefficients `start`
@@ -157,7 +170,7 @@ bool SelectLambda(const kinematics::Model& model,
       held_out ? HeldOutFolds(observations, auto_options) : std::vector<std::vector<int>>();
   LinearizedFit fit;
   if (!LinearizeFit(model, observations, options, trajectory, term_parameters, &fit, error,
-                    held_out ? &folds : nullptr)) {
+                    held_out ? &folds : nullptr, auto_options.fit_weights)) {
     return false;
   }
   const auto linearised = Clock::now();
@@ -224,7 +237,7 @@ bool SelectLambda(const kinematics::Model& model,
         point.criterion += fold.squared_residual + 2 * fold.gradient.dot(delta) + delta.dot(fold.hessian * delta);
       } else {
         point.step = factor.solve(gradient);
-        point.rss = SquaredError(model, observations, fit.TrajectoryOf(fit.c - point.step, model.dof_names()));
+        point.rss = SquaredError(model, observations, fit.TrajectoryOf(fit.c - point.step, model.dof_names()), fit.weights);
         // The step's size in the joints (the basis is linear in the coefficients) and at the
         // markers (its Gauss-Newton image, J_d step).
         const Eigen::MatrixXd dq = fit.TrajectoryOf(point.step, model.dof_names()).Evaluate(observations.times, 0);

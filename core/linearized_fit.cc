@@ -10,11 +10,14 @@
 #include <set>
 
 #include "core/basis_problem.h"
+#include "core/fit_errors.h"
+#include "core/internal/robust_weights.h"
 
 namespace wavefit::core {
 
 struct LinearizedFit::Problem {
-  residuals::TermParameters parameters;  // before `basis_problem`, which points to it
+  residuals::TermParameters parameters;  // before `basis_problem`, which points to them
+  Observations weighted;                 // the reweighted observations, when used
   std::unique_ptr<BasisProblem> basis_problem;
   std::vector<double*> blocks;
   std::vector<ceres::ResidualBlockId> data, prior, fixed;
@@ -66,7 +69,6 @@ void Evaluate(ceres::Problem* problem,
               const std::vector<double*>& blocks,
               std::vector<ceres::ResidualBlockId> residuals,
               int num_coefficients,
-              Eigen::MatrixXd* scratch,
               Eigen::SparseMatrix<double>* hessian,
               Eigen::VectorXd* gradient,
               double* cost = nullptr) {
@@ -83,15 +85,16 @@ void Evaluate(ceres::Problem* problem,
   problem->Evaluate(options, &half_squared, nullptr, &g, &crs);
   if (cost != nullptr) *cost = half_squared;
   const auto t1 = std::chrono::steady_clock::now();
-  // J^T J accumulated into a dense scratch, one dense product per run of rows with the same
-  // columns (the rows of a residual block, often of several): the product vectorises, and only
-  // its result is scattered, where a row-by-row accumulation scattered every multiply. Several
-  // times faster than Eigen's sparse product here too. Only the lower triangle is formed (a
-  // rank update, half the products and scatters) and the scratch is left zero for the next
-  // call: clearing the whole n x n array each time cost as much as the products.
+  // J^T J as one dense product per run of rows with the same columns (the rows of a residual
+  // block, often of several): the product vectorises, and only its result is scattered, as
+  // triplets that the sparse assembly sums. A dense n x n accumulator instead cost more in
+  // clearing, page faults and reading out than the products (60 MB on a 3 s clip, hundreds on
+  // long windows). Only the lower triangle is formed (a rank update, half the products).
   using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  if (scratch->rows() != num_coefficients) scratch->setZero(num_coefficients, num_coefficients);
-  Eigen::MatrixXd product;
+  // The runs, [first row, end row), then their entries at most width^2 / 2 each, reserved so that
+  // the vector is not copied as it grows.
+  std::vector<std::pair<int, int>> runs;
+  size_t bound = 0;
   for (int row = 0; row < crs.num_rows;) {
     const int begin = crs.rows[row];
     const int width = crs.rows[row + 1] - begin;
@@ -100,55 +103,39 @@ void Evaluate(ceres::Problem* problem,
            std::equal(crs.cols.begin() + begin, crs.cols.begin() + begin + width, crs.cols.begin() + crs.rows[end])) {
       ++end;
     }
-    const Eigen::Map<const RowBlock> block(crs.values.data() + begin, end - row, width);
+    runs.emplace_back(row, end);
+    bound += static_cast<size_t>(width) * (width + 1) / 2;
     row = end;
+  }
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(bound);
+  Eigen::MatrixXd product;
+  for (const auto& [first, end] : runs) {
+    const int begin = crs.rows[first];
+    const int width = crs.rows[first + 1] - begin;
+    const Eigen::Map<const RowBlock> block(crs.values.data() + begin, end - first, width);
     if (width == 0 || block.isZero(0.0)) continue;  // e.g. the soft limits away from the limits
     const int* cols = crs.cols.data() + begin;
-    if (std::adjacent_find(cols, cols + width, std::greater_equal<int>()) == cols + width) {
-      // Increasing columns: the local lower triangle is the global one.
-      product.setZero(width, width);
-      product.selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
-      for (int a = 0; a < width; ++a) {
-        double* column = scratch->data() + static_cast<Eigen::Index>(cols[a]) * num_coefficients;
-        for (int b = a; b < width; ++b) column[cols[b]] += product(b, a);
-      }
-    } else {
-      product.noalias() = block.transpose() * block;
-      for (int a = 0; a < width; ++a) {
-        double* column = scratch->data() + static_cast<Eigen::Index>(cols[a]) * num_coefficients;
-        for (int b = 0; b < width; ++b) {
-          if (cols[b] >= cols[a]) column[cols[b]] += product(b, a);
-        }
+    product.setZero(width, width);
+    product.selfadjointView<Eigen::Lower>().rankUpdate(block.transpose());
+    for (int a = 0; a < width; ++a) {
+      for (int b = a; b < width; ++b) {
+        const double value = product(b, a);
+        if (value == 0.0) continue;
+        // Into H's lower triangle (the columns need not be increasing).
+        if (cols[b] >= cols[a]) entries.emplace_back(cols[b], cols[a], value);
+        else entries.emplace_back(cols[a], cols[b], value);
       }
     }
   }
-  VLOG(1) << "evaluate " << crs.num_rows << " rows, " << crs.values.size() << " nonzeros: "
-          << std::chrono::duration<double>(t1 - t0).count() << " s, product "
-          << std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() << " s";
-  // The lower triangle read out column by column (and cleared), then mirrored.
-  std::vector<int> outer(num_coefficients + 1, 0), inner;
-  std::vector<double> values;
-  for (int j = 0; j < num_coefficients; ++j) {
-    double* column = scratch->data() + static_cast<Eigen::Index>(j) * num_coefficients;
-    for (int i = j; i < num_coefficients; ++i) {
-      if (column[i] != 0.0) {
-        inner.push_back(i);
-        values.push_back(column[i]);
-        column[i] = 0.0;
-      }
-    }
-    outer[j + 1] = static_cast<int>(inner.size());
-  }
-  const Eigen::Map<const Eigen::SparseMatrix<double>> lower(
-      num_coefficients, num_coefficients, static_cast<Eigen::Index>(values.size()), outer.data(), inner.data(),
-      values.data());
-  const Eigen::SparseMatrix<double> upper = lower.transpose();
-  *hessian = lower + upper;
-  for (int k = 0; k < hessian->outerSize(); ++k) {
-    for (Eigen::SparseMatrix<double>::InnerIterator it(*hessian, k); it; ++it) {
-      if (it.row() == it.col()) it.valueRef() *= 0.5;
-    }
-  }
+  const auto t2 = std::chrono::steady_clock::now();
+  Eigen::SparseMatrix<double> lower(num_coefficients, num_coefficients);
+  lower.setFromTriplets(entries.begin(), entries.end());
+  *hessian = lower.selfadjointView<Eigen::Lower>();
+  VLOG(1) << "evaluate " << crs.num_rows << " rows, " << crs.values.size() << " nonzeros, " << runs.size() << " runs, "
+          << entries.size() << " entries: " << std::chrono::duration<double>(t1 - t0).count() << " s, products "
+          << std::chrono::duration<double>(t2 - t1).count() << " s, assembly "
+          << std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count() << " s";
   *gradient = Eigen::Map<const Eigen::VectorXd>(g.data(), static_cast<int>(g.size()));
 }
 
@@ -199,7 +186,8 @@ bool LinearizeFit(const kinematics::Model& model,
                   const std::map<std::string, std::vector<double>>& term_parameters,
                   LinearizedFit* linearized,
                   std::string* error,
-                  const std::vector<std::vector<int>>* folds) {
+                  const std::vector<std::vector<int>>* folds,
+                  bool fit_weights) {
   // The problem the fit's last round solved, but with the prior at lambda = 1: each part is
   // evaluated on its own residual blocks.
   BasisProblemOptions problem_options;
@@ -210,10 +198,25 @@ bool LinearizeFit(const kinematics::Model& model,
   problem_options.lift_complete_levels = options.basis.lift_complete_levels && !options.compute_jacobian;
   problem_options.num_threads = options.solver.num_threads;
   auto kept = std::make_shared<LinearizedFit::Problem>();
+  // The fit's reweighting (core/adaptive_fit.cc applies it under the same conditions): the
+  // weights of its last round, from the residuals at its solution with the clip's noise.
+  const bool reweighted = fit_weights && problem_options.compress_frames &&
+                          options.marker_loss.type != LossType::kNone && options.marker_loss.reweight &&
+                          options.solver.block_layout == BlockLayout::kChain;
+  std::vector<double> weights;
+  if (reweighted) {
+    const Eigen::MatrixXd q = trajectory.Evaluate(observations.times, 0);
+    weights = internal::RobustWeights(model, observations, internal::ResidualNorms(model, observations, q),
+                                      options.marker_loss, EstimateMarkerNoise(observations));
+    Observations inliers;
+    internal::ApplyWeights(observations, weights, 0.1, &kept->weighted, &inliers);
+    problem_options.marker_loss = RobustLossOptions{LossType::kNone};
+  }
   residuals::TermParameters& parameters = kept->parameters;
   for (const auto& [name, values] : term_parameters) parameters.Block(name, values);
-  kept->basis_problem = std::make_unique<BasisProblem>(
-      model, observations, trajectory.basis(), trajectory.coefficients(), problem_options, &parameters);
+  kept->basis_problem = std::make_unique<BasisProblem>(model, reweighted ? kept->weighted : observations,
+                                                       trajectory.basis(), trajectory.coefficients(),
+                                                       problem_options, &parameters);
   BasisProblem& problem = *kept->basis_problem;
   const int num_data = problem.AddObservations();
   const int num_prior = problem.AddSmoothnessPrior(options.prior.order, 1.0);
@@ -235,13 +238,12 @@ bool LinearizeFit(const kinematics::Model& model,
   std::vector<ceres::ResidualBlockId> residuals;
   problem.mutable_problem()->GetResidualBlocks(&residuals);
   const auto first = residuals.begin();
-  Eigen::MatrixXd scratch;
-  Evaluate(problem.mutable_problem(), blocks, {first, first + num_data}, n, &scratch, &out.data_hessian, &out.data_gradient);
+  Evaluate(problem.mutable_problem(), blocks, {first, first + num_data}, n, &out.data_hessian, &out.data_gradient);
   Eigen::VectorXd prior_gradient;
-  Evaluate(problem.mutable_problem(), blocks, {first + num_data, first + num_data + num_prior}, n, &scratch, &out.omega,
+  Evaluate(problem.mutable_problem(), blocks, {first + num_data, first + num_data + num_prior}, n, &out.omega,
            &prior_gradient);
   Evaluate(problem.mutable_problem(), blocks, {first + num_data + num_prior, residuals.end()}, n,
-           &scratch, &out.fixed_hessian, &out.fixed_gradient);
+           &out.fixed_hessian, &out.fixed_gradient);
   kept->blocks = blocks;
   kept->data.assign(first, first + num_data);
   kept->prior.assign(first + num_data, first + num_data + num_prior);
@@ -255,12 +257,13 @@ bool LinearizeFit(const kinematics::Model& model,
       for (int i : fold) subset.push_back(residuals[i]);
       LinearizedFit::Fold part;
       double cost = 0;
-      Evaluate(problem.mutable_problem(), blocks, subset, n, &scratch, &part.hessian, &part.gradient, &cost);
+      Evaluate(problem.mutable_problem(), blocks, subset, n, &part.hessian, &part.gradient, &cost);
       part.squared_residual = 2 * cost;
       out.folds.push_back(std::move(part));
     }
   }
   out.num_data = 3 * static_cast<int>(observations.list.size());
+  out.weights = std::move(weights);
   out.start_time = trajectory.start_time();
   out.duration = trajectory.duration();
   out.problem = std::move(kept);

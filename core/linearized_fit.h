@@ -43,6 +43,9 @@ struct LinearizedFit {
   Eigen::VectorXd fixed_gradient;             ///< g_F
   Eigen::SparseMatrix<double> omega;          ///< Omega (the prior at lambda = 1)
   int num_data = 0;  ///< Scalar marker measurements: 3 x visible observations.
+  /// The observations' weights in the data part (observations.list order): the fit's robust
+  /// weights, or empty when the robust loss is applied to the raw residuals.
+  std::vector<double> weights;
   /// With folds given to LinearizeFit, per fold: J_f^T J_f, J_f^T r_f and |r_f|^2 of its
   /// observations (the fold's share of the data part).
   struct Fold {
@@ -75,8 +78,13 @@ struct LinearizedFit {
 /// Linearises the fit `trajectory` (of the batch method `options` describe) at its
 /// coefficients over `observations`. `folds` (may be null): sets of indices into
 /// observations.list whose parts are also wanted (the marker residuals are then not compressed
-/// per frame). @returns false with a one-line error when the problem's blocks cannot be matched
-/// to the coefficients.
+/// per frame). `fit_weights`: where the fit applies its robust loss by reweighting (the
+/// default Cauchy loss on compressed frames, core/internal/robust_weights.h), the data part is
+/// that weighted least-squares problem, each observation's weight computed from its residual
+/// at `trajectory` as the fit's rounds compute them, so that the Gauss-Newton step at the fit's
+/// own lambda is about zero; otherwise (false, or with folds, whose uncompressed residuals carry
+/// no weights) the robust loss is applied to the raw residuals. @returns false with a one-line
+/// error when the problem's blocks cannot be matched to the coefficients.
 bool LinearizeFit(const kinematics::Model& model,
                   const Observations& observations,
                   const FitOptions& options,
@@ -84,7 +92,8 @@ bool LinearizeFit(const kinematics::Model& model,
                   const std::map<std::string, std::vector<double>>& term_parameters,
                   LinearizedFit* linearized,
                   std::string* error,
-                  const std::vector<std::vector<int>>* folds = nullptr);
+                  const std::vector<std::vector<int>>* folds = nullptr,
+                  bool fit_weights = true);
 
 /// One window of a fit: its observations (renumbered from 0) and its basis trajectory.
 struct FitPiece {

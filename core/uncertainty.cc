@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/fit_errors.h"
+#include "core/internal/robust_weights.h"
 #include "core/internal/selected_inverse.h"
 #include "core/linearized_fit.h"
 
@@ -21,6 +22,7 @@ bool WindowSigma(const kinematics::Model& model,
                  const FitPiece& piece,
                  const FitOptions& options,
                  const std::map<std::string, std::vector<double>>& term_parameters,
+                 bool fit_weights,
                  const std::vector<double>& times,
                  Eigen::MatrixXd* sigma,
                  double* residual_sigma,
@@ -28,7 +30,8 @@ bool WindowSigma(const kinematics::Model& model,
                  std::string* error) {
   const auto t0 = Clock::now();
   LinearizedFit fit;
-  if (!LinearizeFit(model, piece.observations, options, *piece.trajectory, term_parameters, &fit, error)) {
+  if (!LinearizeFit(model, piece.observations, options, *piece.trajectory, term_parameters, &fit, error, nullptr,
+                    fit_weights)) {
     return false;
   }
   const auto linearised = Clock::now();
@@ -49,8 +52,16 @@ bool WindowSigma(const kinematics::Model& model,
       trace += inverse(static_cast<int>(it.row()), static_cast<int>(it.col())) * it.value();
     }
   }
-  const FitErrors errors = ComputeFitErrors(model, piece.observations, *piece.trajectory);
-  const double rss = errors.marker_rms_m * errors.marker_rms_m * errors.observations;
+  // The residual variance of the problem H belongs to: weighted like its data part.
+  double rss = 0;
+  if (fit.weights.empty()) {
+    const FitErrors errors = ComputeFitErrors(model, piece.observations, *piece.trajectory);
+    rss = errors.marker_rms_m * errors.marker_rms_m * errors.observations;
+  } else {
+    const std::vector<double> norms = internal::ResidualNorms(
+        model, piece.observations, piece.trajectory->Evaluate(piece.observations.times, 0));
+    for (size_t i = 0; i < norms.size(); ++i) rss += fit.weights[i] * norms[i] * norms[i];
+  }
   const double dof_left = std::max(fit.num_data - trace, 1.0);
   const double variance = rss / dof_left;
   *residual_sigma = std::sqrt(variance);
@@ -138,7 +149,8 @@ bool ComputeUncertainty(const kinematics::Model& model,
     }
     Eigen::MatrixXd sigma;
     double residual_sigma = 0, trace = 0;
-    if (!WindowSigma(model, pieces[w], options, result.term_parameters, window_times, &sigma,
+    if (!WindowSigma(model, pieces[w], options, result.term_parameters, uncertainty_options.fit_weights, window_times,
+                     &sigma,
                      &residual_sigma, &trace, error)) {
       if (n > 1) *error = "window " + std::to_string(w + 1) + ": " + *error;
       return false;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SparseCholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -100,8 +102,8 @@ TEST(SelectLambda, CriterionHasAnInteriorMinimumAndTheTraceFallsWithLambda) {
 
 // The prediction's cost is evaluated on the linearisation's problem: at the fit's own
 // coefficients and weight it is Ceres' final cost of the fit. (With the robust loss applied as
-// fixed weights, the default, the fit's problem is the weighted one and the linearisation's
-// the loss itself: the two costs differ.)
+// fixed weights, the default, the fit's last solve used the weights from before it and the
+// linearisation those at its solution: the two costs differ slightly.)
 TEST(LinearizedFit, CostAtTheFitIsTheFitsFinalCost) {
   const kinematics::Model model = Performer();
   const SynthCapture capture = Capture(model, 1.0, 5);
@@ -120,6 +122,46 @@ TEST(LinearizedFit, CostAtTheFitIsTheFitsFinalCost) {
   const double prior = linearized.Cost(linearized.c, 2 * options.prior.lambda) - fit.final_cost;
   EXPECT_GT(prior, 0);
   EXPECT_NEAR(linearized.Cost(linearized.c, 0), fit.final_cost - prior, 1e-9 * fit.final_cost);
+}
+
+// The Gauss-Newton step from the fit at its own weight, RMS over the frames and joints, degrees.
+double StepAtOwnLambdaDeg(const LinearizedFit& fit, const FitOptions& options, const Observations& observations,
+                          const kinematics::Model& model) {
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(fit.Hessian(options.prior.lambda));
+  EXPECT_EQ(ldlt.info(), Eigen::Success);
+  const Eigen::VectorXd step = ldlt.solve(fit.Gradient(options.prior.lambda));
+  const Eigen::MatrixXd dq = fit.TrajectoryOf(step, model.dof_names()).Evaluate(observations.times, 0);
+  const Eigen::MatrixXd joints = dq.rightCols(dq.cols() - 6);
+  return std::sqrt(joints.squaredNorm() / joints.size()) * 180 / M_PI;
+}
+
+// With the robust loss applied by reweighting (the default), the linearisation with the fit's
+// weights is the problem the fit solved, so the fit is nearly its minimum; the loss on the raw
+// residuals is another problem, whose minimum lies elsewhere (0.74 degrees away on this clip).
+TEST(LinearizedFit, FitWeightsMakeTheFitNearlyItsOwnMinimum) {
+  const kinematics::Model model = Performer();
+  const SynthCapture capture = Capture(model, 0.5, 10);
+  const Observations observations = ObservationsOf(model, capture.markers);
+  const FitOptions options = DefaultOptions();
+  FitResult fit;
+  std::string error;
+  ASSERT_TRUE(FitTrajectory(model, observations, options, &fit, &error)) << error;
+  const auto& trajectory = dynamic_cast<const BasisTrajectory&>(*fit.trajectory);
+  LinearizedFit weighted, raw;
+  ASSERT_TRUE(LinearizeFit(model, observations, options, trajectory, fit.term_parameters, &weighted, &error, nullptr,
+                           true))
+      << error;
+  ASSERT_TRUE(
+      LinearizeFit(model, observations, options, trajectory, fit.term_parameters, &raw, &error, nullptr, false))
+      << error;
+  ASSERT_EQ(weighted.weights.size(), observations.list.size());
+  EXPECT_TRUE(raw.weights.empty());
+  for (double w : weighted.weights) ASSERT_TRUE(w > 0 && w <= 1) << w;
+  const double own = StepAtOwnLambdaDeg(weighted, options, observations, model);
+  const double other = StepAtOwnLambdaDeg(raw, options, observations, model);
+  std::printf("step at the fit's own lambda: %.3f deg with its weights, %.3f with the loss\n", own, other);
+  EXPECT_LT(own, 0.25);
+  EXPECT_LT(own, 0.5 * other);
 }
 
 // A clip whose markers leave joints ambiguous (seed 10, 1 mm): plain GCV walks to a weight
