@@ -32,6 +32,7 @@
 #include "core/model_files.h"
 #include "core/synth.h"
 #include "core/uncertainty.h"
+#include "kinematics/forward_kinematics.h"
 #include "kinematics/urdf_loader.h"
 #include "residuals/joint_soft_limit.h"
 
@@ -44,9 +45,11 @@ DEFINE_string(variants,
               "(held_out_spans|held_out_samples|gcv), folds, evaluated (folds held out), span (s), min, max "
               "(lambda range), ppd (points per decade), probes (Hutchinson), iterations (of the final solve), refine "
               "(midpoints|parabola), gamma (GCV's trace factor), amp (the joint step per marker step allowed, deg per "
-              "mm); 'default' alone is AutoLambdaOptions().");
+              "mm), weights (1: linearise the fit's reweighted problem, 0: the robust loss on the raw residuals); "
+              "'default' alone is AutoLambdaOptions().");
 
 DEFINE_bool(per_dof, false, "Uncertainty mode: print each joint's coverage.");
+DEFINE_bool(fit_weights, true, "Uncertainty mode: linearise the fit's reweighted problem (UncertaintyOptions).");
 
 namespace wavefit {
 namespace {
@@ -100,6 +103,36 @@ double JointRmsDeg(const core::Trajectory& trajectory, const core::SynthCapture&
   return std::sqrt(error.squaredNorm() / error.size()) * 180 / M_PI;
 }
 
+// The noise-free marker positions of the truth, per frame (all markers, occluded ones too).
+std::vector<std::vector<Eigen::Vector3d>> TrueMarkers(const kinematics::Model& model,
+                                                      const core::SynthCapture& capture) {
+  std::vector<std::vector<Eigen::Vector3d>> markers(capture.times.size());
+  for (size_t k = 0; k < markers.size(); ++k) {
+    kinematics::MarkerPositions(model, capture.truth.row(static_cast<Eigen::Index>(k)).transpose(), &markers[k]);
+  }
+  return markers;
+}
+
+// RMS distance of the trajectory's model markers from the noise-free true ones, over every
+// frame and marker, mm: the best any criterion computed from the markers could aim at.
+double MarkerTruthRmsMm(const kinematics::Model& model,
+                        const core::Trajectory& trajectory,
+                        const core::SynthCapture& capture,
+                        const std::vector<std::vector<Eigen::Vector3d>>& truth) {
+  const Eigen::MatrixXd q = trajectory.Evaluate(capture.times, 0);
+  std::vector<Eigen::Vector3d> p_WM;
+  double sum = 0;
+  int count = 0;
+  for (int k = 0; k < q.rows(); ++k) {
+    kinematics::MarkerPositions(model, q.row(k).transpose(), &p_WM);
+    for (size_t m = 0; m < p_WM.size(); ++m) {
+      sum += (p_WM[m] - truth[k][m]).squaredNorm();
+      ++count;
+    }
+  }
+  return std::sqrt(sum / std::max(count, 1)) * 1e3;
+}
+
 // CPU seconds of the process: the machine is shared, so wall time says little about cost.
 double CpuSeconds() {
   rusage usage{};
@@ -146,6 +179,8 @@ std::vector<Variant> ParseVariants(const std::string& text) {
           o.trace_factor = std::stod(value);
         } else if (key == "amp") {
           o.max_joint_per_marker = std::stod(value) * (M_PI / 180) / 1e-3;  // deg per mm
+        } else if (key == "weights") {
+          o.fit_weights = value != "0";
         } else if (key == "probes") {
           o.probes = std::stoi(value);
         } else if (key == "iterations") {
@@ -173,14 +208,19 @@ void LambdaMode(const kinematics::Model& model) {
   std::vector<int> seeds_met(variants.size(), 0);
   std::vector<double> worst_cost(variants.size(), 0), sum_cost(variants.size(), 0);
   int cases = 0;
-  std::printf("| seed | noise mm | default ° | best fixed ° (λ) |");
+  // The marker oracle: the grid's lambda whose fit is closest to the noise-free true markers.
+  int oracle_seeds_met = 0, oracle_is_best = 0;
+  std::vector<double> oracle_ratios;
+  std::vector<int> variant_at_oracle(variants.size(), 0);
+  std::printf("| seed | noise mm | default ° | best fixed ° (λ) | marker oracle ° (λ, mm) |");
   for (const Variant& v : variants) std::printf(" %s λ | ° | cost × |", v.name.c_str());
-  std::printf("\n|---|---|---|---|");
+  std::printf("\n|---|---|---|---|---|");
   for (size_t i = 0; i < variants.size(); ++i) std::printf("---|---|---|");
   std::printf("\n");
   for (double seed_value : Numbers(FLAGS_seeds)) {
     const uint32_t seed = static_cast<uint32_t>(seed_value);
     std::vector<int> near(variants.size(), 0), better(variants.size(), 0);
+    int oracle_near = 0, oracle_better = 0;
     for (double noise : noises) {
       core::SynthOptions synth;
       synth.duration_s = 2;
@@ -192,7 +232,9 @@ void LambdaMode(const kinematics::Model& model) {
       if (!core::SynthesizeCapture(model, synth, &capture, &error)) Die(error);
       const core::Observations observations = ObservationsOf(model, capture.markers);
       const core::FitOptions options = DefaultOptions();
+      const std::vector<std::vector<Eigen::Vector3d>> true_markers = TrueMarkers(model, capture);
       double best = INFINITY, best_lambda = 0, at_default = INFINITY;
+      double oracle_mm = INFINITY, oracle_rms = 0, oracle_lambda = 0;
       core::FitResult default_fit;
       double default_cpu = 0;
       for (double lambda : grid) {
@@ -203,7 +245,13 @@ void LambdaMode(const kinematics::Model& model) {
         if (!core::FitTrajectory(model, observations, fixed, &fit, &error)) Die(error);
         if (lambda == options.prior.lambda) default_cpu = CpuSeconds() - cpu_start;
         const double rms = JointRmsDeg(*fit.trajectory, capture);
-        std::fprintf(stderr, "fixed %u %.1f %.3g %.5f\n", seed, noise, lambda, rms);
+        const double marker_mm = MarkerTruthRmsMm(model, *fit.trajectory, capture, true_markers);
+        std::fprintf(stderr, "fixed %u %.1f %.3g %.5f markers %.5f mm\n", seed, noise, lambda, rms, marker_mm);
+        if (marker_mm < oracle_mm) {
+          oracle_mm = marker_mm;
+          oracle_rms = rms;
+          oracle_lambda = lambda;
+        }
         if (rms < best) {
           best = rms;
           best_lambda = lambda;
@@ -213,7 +261,12 @@ void LambdaMode(const kinematics::Model& model) {
           default_fit = fit;
         }
       }
-      std::printf("| %u | %.1f | %.3f | %.3f (%.2g) |", seed, noise, at_default, best, best_lambda);
+      std::printf("| %u | %.1f | %.3f | %.3f (%.2g) | %.3f (%.2g, %.3f) |", seed, noise, at_default, best, best_lambda,
+                  oracle_rms, oracle_lambda, oracle_mm);
+      if (oracle_rms <= 1.1 * best) ++oracle_near;
+      if (oracle_rms < at_default) ++oracle_better;
+      if (oracle_lambda == best_lambda) ++oracle_is_best;
+      oracle_ratios.push_back(oracle_rms / best);
       for (size_t i = 0; i < variants.size(); ++i) {
         core::FitResult automatic = default_fit;
         core::AutoLambdaResult selection;
@@ -229,6 +282,8 @@ void LambdaMode(const kinematics::Model& model) {
         if (rms <= 1.1 * best) ++near[i];
         if (rms < at_default) ++better[i];
         std::printf(" %.2g | %.3f | %.2f |", selection.windows[0].lambda, rms, cost);
+        // The grid point nearest the pick (within a quarter decade) is the oracle's.
+        if (std::abs(std::log10(selection.windows[0].lambda / oracle_lambda)) < 0.25) ++variant_at_oracle[i];
         const core::LambdaSelection& w = selection.windows[0];
         for (size_t p = 0; p < w.lambdas.size(); ++p) {
           std::fprintf(stderr, "point %u %.1f %s %.3g V %.6g trace %.1f dq %.4f dm %.4f rss %.6g n %d\n", seed,
@@ -241,6 +296,10 @@ void LambdaMode(const kinematics::Model& model) {
       std::printf("\n");
       std::fflush(stdout);
     }
+    const bool oracle_met = oracle_near == static_cast<int>(noises.size()) && oracle_better >= 2;
+    oracle_seeds_met += oracle_met ? 1 : 0;
+    std::fprintf(stderr, "seed %u marker oracle: within 10 %% of the best at %d of %zu levels, better than the default at %d%s\n",
+                 seed, oracle_near, noises.size(), oracle_better, oracle_met ? " (met)" : "");
     for (size_t i = 0; i < variants.size(); ++i) {
       const bool met = near[i] == static_cast<int>(noises.size()) && better[i] >= 2;
       seeds_met[i] += met ? 1 : 0;
@@ -249,6 +308,18 @@ void LambdaMode(const kinematics::Model& model) {
     }
   }
   const size_t num_seeds = Numbers(FLAGS_seeds).size();
+  std::sort(oracle_ratios.begin(), oracle_ratios.end());
+  const int within = static_cast<int>(
+      std::count_if(oracle_ratios.begin(), oracle_ratios.end(), [](double r) { return r <= 1.1; }));
+  std::printf("\n| marker oracle | seeds meeting both targets | clips within 10 %% | its λ the best | joint RMS / best: "
+              "median | 90th percentile | worst |\n|---|---|---|---|---|---|---|\n");
+  std::printf("| | %d of %zu | %d of %d | %d of %d | %.3f | %.3f | %.3f |\n", oracle_seeds_met, num_seeds, within,
+              cases, oracle_is_best, cases, oracle_ratios[oracle_ratios.size() / 2],
+              oracle_ratios[std::min(oracle_ratios.size() - 1, oracle_ratios.size() * 9 / 10)], oracle_ratios.back());
+  std::printf("\n| variant | picks at the oracle's λ (±¼ decade) |\n|---|---|\n");
+  for (size_t i = 0; i < variants.size(); ++i) {
+    std::printf("| %s | %d of %d |\n", variants[i].name.c_str(), variant_at_oracle[i], cases);
+  }
   std::printf("\n| variant | seeds meeting both targets | mean cost × | worst cost × |\n|---|---|---|---|\n");
   for (size_t i = 0; i < variants.size(); ++i) {
     std::printf("| %s | %d of %zu | %.2f | %.2f |\n", variants[i].name.c_str(), seeds_met[i], num_seeds,
@@ -344,6 +415,7 @@ void UncertaintyMode(const kinematics::Model& model) {
     if (!core::FitTrajectory(model, observations, options, &fit, &error)) Die(error);
     const double fit_cpu = CpuSeconds() - fit_start;
     core::UncertaintyOptions uncertainty_options;
+    uncertainty_options.fit_weights = FLAGS_fit_weights;
     core::Uncertainty u;
     const double uncertainty_start = CpuSeconds();
     if (!core::ComputeUncertainty(model, observations, options, core::WindowOptions{}, fit, capture.times,
