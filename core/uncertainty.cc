@@ -46,10 +46,13 @@ bool WindowSigma(const kinematics::Model& model,
   const internal::SelectedInverse inverse(ldlt);
   const auto t2 = Clock::now();
   // tr A = tr(H^-1 J_d^T J_d) exactly: J_d^T J_d lies on the pattern of H.
+  // Both are symmetric: the lower triangle, off-diagonal entries twice.
   double trace = 0;
   for (int k = 0; k < fit.data_hessian.outerSize(); ++k) {
     for (Eigen::SparseMatrix<double>::InnerIterator it(fit.data_hessian, k); it; ++it) {
-      trace += inverse(static_cast<int>(it.row()), static_cast<int>(it.col())) * it.value();
+      if (it.row() < it.col()) continue;
+      trace += (it.row() == it.col() ? 1 : 2) * inverse(static_cast<int>(it.row()), static_cast<int>(it.col())) *
+               it.value();
     }
   }
   // The residual variance of the problem H belongs to: weighted like its data part.
@@ -75,23 +78,39 @@ bool WindowSigma(const kinematics::Model& model,
     const double s = std::clamp((times[i] - fit.start_time) / fit.duration, 0.0, 1.0);
     fit.basis.EvaluateNonzero(s, 0, &functions[i], &values[i]);
   }
-  VLOG(1) << "linearise and factor " << std::chrono::duration<double>(t1 - t0).count() << " s, selected inverse "
-          << std::chrono::duration<double>(t2 - t1).count() << " s, then " 
-          << std::chrono::duration<double>(Clock::now() - t2).count() << " s";
+  const auto t3 = Clock::now();
+  // phi^T (H^-1)_dd phi per DOF: the block of the nonzero functions' entries is gathered once
+  // per set of functions (consecutive times share one until a knot passes), each pair once.
   sigma->setZero(times.size(), num_dofs);
-  for (int slot = 0; slot < num_dofs; ++slot) {
-    const int dof = fit.slot_dof[slot];
-    for (size_t i = 0; i < times.size(); ++i) {
-      double v = 0;
-      for (size_t x = 0; x < functions[i].size(); ++x) {
-        for (size_t y = 0; y < functions[i].size(); ++y) {
-          v += values[i][x] * values[i][y] *
-               inverse(functions[i][x] * num_dofs + slot, functions[i][y] * num_dofs + slot);
+  Eigen::MatrixXd block;  // pairs x slots
+  for (size_t i = 0; i < times.size(); ++i) {
+    const std::vector<int>& f = functions[i];
+    const int count = static_cast<int>(f.size());
+    if (i == 0 || f != functions[i - 1]) {
+      block.resize(count * (count + 1) / 2, num_dofs);
+      int pair = 0;
+      for (int x = 0; x < count; ++x) {
+        for (int y = x; y < count; ++y, ++pair) {
+          for (int slot = 0; slot < num_dofs; ++slot) {
+            block(pair, slot) = (x == y ? 1 : 2) * inverse(f[x] * num_dofs + slot, f[y] * num_dofs + slot);
+          }
         }
       }
-      (*sigma)(i, dof) = std::sqrt(std::max(v, 0.0) * variance);
+    }
+    Eigen::VectorXd products(count * (count + 1) / 2);
+    int pair = 0;
+    for (int x = 0; x < count; ++x) {
+      for (int y = x; y < count; ++y, ++pair) products[pair] = values[i][x] * values[i][y];
+    }
+    const Eigen::VectorXd v = block.transpose() * products;
+    for (int slot = 0; slot < num_dofs; ++slot) {
+      (*sigma)(static_cast<Eigen::Index>(i), fit.slot_dof[slot]) = std::sqrt(std::max(v[slot], 0.0) * variance);
     }
   }
+  VLOG(1) << "uncertainty: linearise and factor " << std::chrono::duration<double>(t1 - t0).count()
+          << " s, selected inverse " << std::chrono::duration<double>(t2 - t1).count() << " s, trace and basis "
+          << std::chrono::duration<double>(t3 - t2).count() << " s, sigma "
+          << std::chrono::duration<double>(Clock::now() - t3).count() << " s";
   return true;
 }
 
