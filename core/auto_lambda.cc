@@ -170,7 +170,7 @@ bool SelectLambda(const kinematics::Model& model,
       held_out ? HeldOutFolds(observations, auto_options) : std::vector<std::vector<int>>();
   LinearizedFit fit;
   if (!LinearizeFit(model, observations, options, trajectory, term_parameters, &fit, error,
-                    held_out ? &folds : nullptr, auto_options.fit_weights)) {
+                    held_out ? &folds : nullptr, auto_options.data_weights)) {
     return false;
   }
   const auto linearised = Clock::now();

@@ -27,6 +27,7 @@
 
 #include "core/fit.h"
 #include "core/fit_options.h"
+#include "core/linearized_fit.h"
 #include "core/observations.h"
 #include "core/windowed_fit.h"
 #include "kinematics/model.h"
@@ -93,12 +94,12 @@ struct AutoLambdaOptions {
   /// 0: off.
   double max_joint_per_marker = 3.0 * (3.14159265358979323846 / 180.0) / 1e-3;
   int probes = 16;             ///< Hutchinson probes of tr A.
-  /// Linearise the fit's own reweighted problem (LinearizeFit's fit_weights) instead of the
-  /// robust loss on the raw residuals (false). Its step at the fit's own lambda is nearer zero
-  /// (median 0.03 against 0.04 degrees of joint over 60 synthetic clips, 0.11 against 0.74 at
-  /// worst outside one clip), but with the weights held at the default fit's, the predictions at
-  /// lower weights fit worse: the targets were met on 7 of 20 seeds against 9 (bench_trust).
-  bool fit_weights = false;
+  /// The weights of the linearisation's data part (core/linearized_fit.h). The fit's own
+  /// (kFit) make its step at the fit's own lambda smaller (median 0.03 against 0.04 degrees of
+  /// joint over 60 synthetic clips; 0.11 against 0.74 on the clip where the loss's was largest),
+  /// but held at the default fit's, they make the predictions at lower weights fit worse: the
+  /// targets were met on 7 of 20 seeds against 9 with the loss on the raw residuals.
+  DataWeights data_weights = DataWeights::kLossScale;
   /// Ceres iterations at the chosen lambda, started from the Gauss-Newton prediction there;
   /// 0: the prediction is the fit (its cost evaluated exactly, LinearizedFit::Cost).
   int final_iterations = 0;

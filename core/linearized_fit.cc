@@ -86,13 +86,10 @@ void Evaluate(ceres::Problem* problem,
   if (cost != nullptr) *cost = half_squared;
   const auto t1 = std::chrono::steady_clock::now();
   // J^T J as one dense product per run of rows with the same columns (the rows of a residual
-  // block, often of several): the product vectorises, and only its result is scattered, as
-  // triplets that the sparse assembly sums. A dense n x n accumulator instead cost more in
-  // clearing, page faults and reading out than the products (60 MB on a 3 s clip, hundreds on
-  // long windows). Only the lower triangle is formed (a rank update, half the products).
+  // block, often of several): the product vectorises, and only its result is scattered. Only
+  // the lower triangle is formed (a rank update, half the products).
   using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  // The runs, [first row, end row), then their entries at most width^2 / 2 each, reserved so that
-  // the vector is not copied as it grows.
+  // The runs, [first row, end row), and a bound on their entries (width (width + 1) / 2 each).
   std::vector<std::pair<int, int>> runs;
   size_t bound = 0;
   for (int row = 0; row < crs.num_rows;) {
@@ -107,8 +104,19 @@ void Evaluate(ceres::Problem* problem,
     bound += static_cast<size_t>(width) * (width + 1) / 2;
     row = end;
   }
+  // The products are scattered as triplets that the sparse assembly sums, unless they outnumber
+  // the lower triangle's n (n + 1) / 2 / 4 entries (a triplet takes twice a double's memory and is
+  // sorted), as with one residual block per observation (a robust loss on the raw residuals:
+  // about 19 M on a 3 s clip, against 0.75 M with compressed frames). Those go to a dense n x n
+  // accumulator instead, which the compressed frames do not need: clearing, faulting in and
+  // reading out its 60 MB (on a 3 s clip; hundreds on long windows) cost more than their
+  // products.
+  const size_t triangle = static_cast<size_t>(num_coefficients) * (num_coefficients + 1) / 2;
+  const bool dense = bound > triangle / 4;
   std::vector<Eigen::Triplet<double>> entries;
-  entries.reserve(bound);
+  Eigen::MatrixXd scratch;
+  if (dense) scratch.setZero(num_coefficients, num_coefficients);
+  else entries.reserve(bound);
   Eigen::MatrixXd product;
   for (const auto& [first, end] : runs) {
     const int begin = crs.rows[first];
@@ -123,18 +131,38 @@ void Evaluate(ceres::Problem* problem,
         const double value = product(b, a);
         if (value == 0.0) continue;
         // Into H's lower triangle (the columns need not be increasing).
-        if (cols[b] >= cols[a]) entries.emplace_back(cols[b], cols[a], value);
-        else entries.emplace_back(cols[a], cols[b], value);
+        const int i = std::max(cols[a], cols[b]), j = std::min(cols[a], cols[b]);
+        if (dense) scratch(i, j) += value;
+        else entries.emplace_back(i, j, value);
       }
     }
   }
   const auto t2 = std::chrono::steady_clock::now();
   Eigen::SparseMatrix<double> lower(num_coefficients, num_coefficients);
-  lower.setFromTriplets(entries.begin(), entries.end());
+  if (dense) {
+    // Read out column by column.
+    std::vector<int> outer(num_coefficients + 1, 0), inner;
+    std::vector<double> values;
+    for (int j = 0; j < num_coefficients; ++j) {
+      const double* column = scratch.data() + static_cast<Eigen::Index>(j) * num_coefficients;
+      for (int i = j; i < num_coefficients; ++i) {
+        if (column[i] != 0.0) {
+          inner.push_back(i);
+          values.push_back(column[i]);
+        }
+      }
+      outer[j + 1] = static_cast<int>(inner.size());
+    }
+    lower = Eigen::Map<const Eigen::SparseMatrix<double>>(num_coefficients, num_coefficients,
+                                                          static_cast<Eigen::Index>(values.size()), outer.data(),
+                                                          inner.data(), values.data());
+  } else {
+    lower.setFromTriplets(entries.begin(), entries.end());
+  }
   *hessian = lower.selfadjointView<Eigen::Lower>();
   VLOG(1) << "evaluate " << crs.num_rows << " rows, " << crs.values.size() << " nonzeros, " << runs.size() << " runs, "
-          << entries.size() << " entries: " << std::chrono::duration<double>(t1 - t0).count() << " s, products "
-          << std::chrono::duration<double>(t2 - t1).count() << " s, assembly "
+          << (dense ? "dense" : "triplets") << ": " << std::chrono::duration<double>(t1 - t0).count()
+          << " s, products " << std::chrono::duration<double>(t2 - t1).count() << " s, assembly "
           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count() << " s";
   *gradient = Eigen::Map<const Eigen::VectorXd>(g.data(), static_cast<int>(g.size()));
 }
@@ -187,7 +215,7 @@ bool LinearizeFit(const kinematics::Model& model,
                   LinearizedFit* linearized,
                   std::string* error,
                   const std::vector<std::vector<int>>* folds,
-                  bool fit_weights) {
+                  DataWeights data_weights) {
   // The problem the fit's last round solved, but with the prior at lambda = 1: each part is
   // evaluated on its own residual blocks.
   BasisProblemOptions problem_options;
@@ -198,16 +226,27 @@ bool LinearizeFit(const kinematics::Model& model,
   problem_options.lift_complete_levels = options.basis.lift_complete_levels && !options.compute_jacobian;
   problem_options.num_threads = options.solver.num_threads;
   auto kept = std::make_shared<LinearizedFit::Problem>();
-  // The fit's reweighting (core/adaptive_fit.cc applies it under the same conditions): the
-  // weights of its last round, from the residuals at its solution with the clip's noise.
-  const bool reweighted = fit_weights && problem_options.compress_frames &&
-                          options.marker_loss.type != LossType::kNone && options.marker_loss.reweight &&
-                          options.solver.block_layout == BlockLayout::kChain;
+  const bool compressible = problem_options.compress_frames && options.marker_loss.type != LossType::kNone &&
+                            options.solver.block_layout == BlockLayout::kChain;
+  // The fit's reweighting: core/adaptive_fit.cc applies it under the same conditions, with the
+  // weights of each round from the residuals at the last one's solution and the clip's noise.
+  const bool fit = data_weights == DataWeights::kFit && compressible && options.marker_loss.reweight;
+  const bool reweighted = fit || (data_weights == DataWeights::kLossScale && compressible);
   std::vector<double> weights;
   if (reweighted) {
     const Eigen::MatrixXd q = trajectory.Evaluate(observations.times, 0);
-    weights = internal::RobustWeights(model, observations, internal::ResidualNorms(model, observations, q),
-                                      options.marker_loss, EstimateMarkerNoise(observations));
+    const std::vector<double> norms = internal::ResidualNorms(model, observations, q);
+    if (fit) {
+      weights = internal::RobustWeights(model, observations, norms, options.marker_loss,
+                                        EstimateMarkerNoise(observations));
+    } else {
+      // One scale for every marker: scale_m = noise_factor sqrt(3) noise_m.
+      internal::RobustScale fixed;
+      fixed.noise_factor = 1;
+      fixed.median_factor = 0;
+      weights = internal::RobustWeights(model, observations, norms, options.marker_loss,
+                                        options.marker_loss.scale_m / std::sqrt(3.0), fixed);
+    }
     Observations inliers;
     internal::ApplyWeights(observations, weights, 0.1, &kept->weighted, &inliers);
     problem_options.marker_loss = RobustLossOptions{LossType::kNone};

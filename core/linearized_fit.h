@@ -43,8 +43,8 @@ struct LinearizedFit {
   Eigen::VectorXd fixed_gradient;             ///< g_F
   Eigen::SparseMatrix<double> omega;          ///< Omega (the prior at lambda = 1)
   int num_data = 0;  ///< Scalar marker measurements: 3 x visible observations.
-  /// The observations' weights in the data part (observations.list order): the fit's robust
-  /// weights, or empty when the robust loss is applied to the raw residuals.
+  /// The observations' weights in the data part (observations.list order; DataWeights), or
+  /// empty when the robust loss is applied to the raw residuals.
   std::vector<double> weights;
   /// With folds given to LinearizeFit, per fold: J_f^T J_f, J_f^T r_f and |r_f|^2 of its
   /// observations (the fold's share of the data part).
@@ -75,15 +75,27 @@ struct LinearizedFit {
   BasisTrajectory TrajectoryOf(const Eigen::VectorXd& x, const std::vector<std::string>& dof_names) const;
 };
 
+/// How the data part weighs the observations under a robust marker loss.
+enum class DataWeights {
+  /// The fit's own: where it applies the loss by reweighting (the default Cauchy loss on
+  /// compressed frames, core/internal/robust_weights.h), each observation's weight from its
+  /// residual at the fit with the clip's noise, as the fit's rounds compute them, so that the
+  /// problem is the one the fit solved and its Gauss-Newton step at the fit's own lambda is
+  /// small. Otherwise as kRawLoss.
+  kFit,
+  /// The loss's reweighting at its fixed scale (RobustLossOptions::scale_m, 20 mm by default:
+  /// weights near 1 but for gross errors) on compressed frames: the Gauss-Newton model of
+  /// kRawLoss without Ceres' second-order correction, at the compressed frames' speed.
+  kLossScale,
+  /// Ceres' loss at scale_m on one residual block per observation (as a fit without
+  /// reweighting).
+  kRawLoss,
+};
+
 /// Linearises the fit `trajectory` (of the batch method `options` describe) at its
 /// coefficients over `observations`. `folds` (may be null): sets of indices into
 /// observations.list whose parts are also wanted (the marker residuals are then not compressed
-/// per frame). `fit_weights`: where the fit applies its robust loss by reweighting (the
-/// default Cauchy loss on compressed frames, core/internal/robust_weights.h), the data part is
-/// that weighted least-squares problem, each observation's weight computed from its residual
-/// at `trajectory` as the fit's rounds compute them, so that the Gauss-Newton step at the fit's
-/// own lambda is about zero; otherwise (false, or with folds, whose uncompressed residuals carry
-/// no weights) the robust loss is applied to the raw residuals. @returns false with a one-line
+/// per frame, and the loss is applied to them as kRawLoss). @returns false with a one-line
 /// error when the problem's blocks cannot be matched to the coefficients.
 bool LinearizeFit(const kinematics::Model& model,
                   const Observations& observations,
@@ -93,7 +105,7 @@ bool LinearizeFit(const kinematics::Model& model,
                   LinearizedFit* linearized,
                   std::string* error,
                   const std::vector<std::vector<int>>* folds = nullptr,
-                  bool fit_weights = true);
+                  DataWeights data_weights = DataWeights::kFit);
 
 /// One window of a fit: its observations (renumbered from 0) and its basis trajectory.
 struct FitPiece {

@@ -22,7 +22,7 @@ bool WindowSigma(const kinematics::Model& model,
                  const FitPiece& piece,
                  const FitOptions& options,
                  const std::map<std::string, std::vector<double>>& term_parameters,
-                 bool fit_weights,
+                 DataWeights data_weights,
                  const std::vector<double>& times,
                  Eigen::MatrixXd* sigma,
                  double* residual_sigma,
@@ -31,7 +31,7 @@ bool WindowSigma(const kinematics::Model& model,
   const auto t0 = Clock::now();
   LinearizedFit fit;
   if (!LinearizeFit(model, piece.observations, options, *piece.trajectory, term_parameters, &fit, error, nullptr,
-                    fit_weights)) {
+                    data_weights)) {
     return false;
   }
   const auto linearised = Clock::now();
@@ -168,7 +168,7 @@ bool ComputeUncertainty(const kinematics::Model& model,
     }
     Eigen::MatrixXd sigma;
     double residual_sigma = 0, trace = 0;
-    if (!WindowSigma(model, pieces[w], options, result.term_parameters, uncertainty_options.fit_weights, window_times,
+    if (!WindowSigma(model, pieces[w], options, result.term_parameters, uncertainty_options.data_weights, window_times,
                      &sigma,
                      &residual_sigma, &trace, error)) {
       if (n > 1) *error = "window " + std::to_string(w + 1) + ": " + *error;

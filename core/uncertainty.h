@@ -21,6 +21,7 @@
 
 #include "core/fit.h"
 #include "core/fit_options.h"
+#include "core/linearized_fit.h"
 #include "core/observations.h"
 #include "core/windowed_fit.h"
 #include "kinematics/model.h"
@@ -31,11 +32,11 @@ struct UncertaintyOptions {
   /// Rotational DOFs whose sigma exceeds this, rad (5 deg), are listed.
   double threshold_rad = 5.0 * 3.14159265358979323846 / 180.0;
   double threshold_m = 0.02;  ///< The same for translational DOFs, m.
-  /// Linearise the fit's own reweighted problem (LinearizeFit's fit_weights), the problem whose
-  /// solution the fit is; false: the robust loss on the raw residuals (one residual block per
-  /// observation, not compressed per frame, so slower: 1.08-1.79 times the fit on eight seeded
-  /// clips against 1.08-1.55, at the same coverage within 1 %).
-  bool fit_weights = true;
+  /// The weights of the linearisation's data part (core/linearized_fit.h): the fit's own, the
+  /// problem whose solution the fit is. The loss on the raw residuals (one residual block per
+  /// observation, not compressed per frame) was slower, 1.08-1.79 times the fit on eight seeded
+  /// clips against 1.08-1.55, at the same coverage within 1 %.
+  DataWeights data_weights = DataWeights::kFit;
 
   bool IsValid(std::string* error) const;
 };

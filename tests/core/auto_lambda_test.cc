@@ -149,10 +149,10 @@ TEST(LinearizedFit, FitWeightsMakeTheFitNearlyItsOwnMinimum) {
   const auto& trajectory = dynamic_cast<const BasisTrajectory&>(*fit.trajectory);
   LinearizedFit weighted, raw;
   ASSERT_TRUE(LinearizeFit(model, observations, options, trajectory, fit.term_parameters, &weighted, &error, nullptr,
-                           true))
+                           DataWeights::kFit))
       << error;
   ASSERT_TRUE(
-      LinearizeFit(model, observations, options, trajectory, fit.term_parameters, &raw, &error, nullptr, false))
+      LinearizeFit(model, observations, options, trajectory, fit.term_parameters, &raw, &error, nullptr, DataWeights::kRawLoss))
       << error;
   ASSERT_EQ(weighted.weights.size(), observations.list.size());
   EXPECT_TRUE(raw.weights.empty());

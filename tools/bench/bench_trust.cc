@@ -45,11 +45,11 @@ DEFINE_string(variants,
               "(held_out_spans|held_out_samples|gcv), folds, evaluated (folds held out), span (s), min, max "
               "(lambda range), ppd (points per decade), probes (Hutchinson), iterations (of the final solve), refine "
               "(midpoints|parabola), gamma (GCV's trace factor), amp (the joint step per marker step allowed, deg per "
-              "mm), weights (1: linearise the fit's reweighted problem, 0: the robust loss on the raw residuals); "
+              "mm), weights (the linearisation's data weights: fit, scale or raw, core::DataWeights); "
               "'default' alone is AutoLambdaOptions().");
 
 DEFINE_bool(per_dof, false, "Uncertainty mode: print each joint's coverage.");
-DEFINE_bool(fit_weights, true, "Uncertainty mode: linearise the fit's reweighted problem (UncertaintyOptions).");
+DEFINE_string(weights, "fit", "Uncertainty mode: the linearisation's data weights, fit | scale | raw (core::DataWeights).");
 
 namespace wavefit {
 namespace {
@@ -65,6 +65,14 @@ std::vector<double> Numbers(const std::string& text) {
 [[noreturn]] void Die(const std::string& message) {
   std::fprintf(stderr, "bench_trust: %s\n", message.c_str());
   std::exit(1);
+}
+
+bool ParseDataWeights(const std::string& text, core::DataWeights* weights) {
+  if (text == "fit") *weights = core::DataWeights::kFit;
+  else if (text == "scale") *weights = core::DataWeights::kLossScale;
+  else if (text == "raw") *weights = core::DataWeights::kRawLoss;
+  else return false;
+  return true;
 }
 
 kinematics::Model Performer() {
@@ -180,7 +188,7 @@ std::vector<Variant> ParseVariants(const std::string& text) {
         } else if (key == "amp") {
           o.max_joint_per_marker = std::stod(value) * (M_PI / 180) / 1e-3;  // deg per mm
         } else if (key == "weights") {
-          o.fit_weights = value != "0";
+          if (!ParseDataWeights(value, &o.data_weights)) Die("weights must be fit, scale or raw, got " + value);
         } else if (key == "probes") {
           o.probes = std::stoi(value);
         } else if (key == "iterations") {
@@ -415,7 +423,7 @@ void UncertaintyMode(const kinematics::Model& model) {
     if (!core::FitTrajectory(model, observations, options, &fit, &error)) Die(error);
     const double fit_cpu = CpuSeconds() - fit_start;
     core::UncertaintyOptions uncertainty_options;
-    uncertainty_options.fit_weights = FLAGS_fit_weights;
+    if (!ParseDataWeights(FLAGS_weights, &uncertainty_options.data_weights)) Die("--weights must be fit, scale or raw");
     core::Uncertainty u;
     const double uncertainty_start = CpuSeconds();
     if (!core::ComputeUncertainty(model, observations, options, core::WindowOptions{}, fit, capture.times,
