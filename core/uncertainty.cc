@@ -45,13 +45,16 @@ bool WindowSigma(const kinematics::Model& model,
   const auto t1 = Clock::now();
   const internal::SelectedInverse inverse(ldlt);
   const auto t2 = Clock::now();
-  // tr A = tr(H^-1 J_d^T J_d) exactly: J_d^T J_d lies on the pattern of H.
-  // Both are symmetric: the lower triangle, off-diagonal entries twice.
-  double trace = 0;
-  for (int k = 0; k < fit.data_hessian.outerSize(); ++k) {
-    for (Eigen::SparseMatrix<double>::InnerIterator it(fit.data_hessian, k); it; ++it) {
+  // tr A = tr(H^-1 J_d^T J_d) exactly, as n - tr(H^-1 (F + lambda Omega)) since H = J_d^T J_d +
+  // F + lambda Omega: the prior and the terms couple far fewer coefficients than the markers (a
+  // quarter of the lookups on a 3 s clip), and both lie on the pattern of H. Both are
+  // symmetric: the lower triangle, off-diagonal entries twice.
+  const Eigen::SparseMatrix<double> rest = fit.fixed_hessian + options.prior.lambda * fit.omega;
+  double trace = fit.num_coefficients();
+  for (int k = 0; k < rest.outerSize(); ++k) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(rest, k); it; ++it) {
       if (it.row() < it.col()) continue;
-      trace += (it.row() == it.col() ? 1 : 2) * inverse(static_cast<int>(it.row()), static_cast<int>(it.col())) *
+      trace -= (it.row() == it.col() ? 1 : 2) * inverse(static_cast<int>(it.row()), static_cast<int>(it.col())) *
                it.value();
     }
   }

@@ -49,6 +49,9 @@ DEFINE_string(variants,
               "'default' alone is AutoLambdaOptions().");
 
 DEFINE_bool(per_dof, false, "Uncertainty mode: print each joint's coverage.");
+DEFINE_int32(repeats, 1,
+             "Uncertainty mode: fit and uncertainty are timed this many times each, interleaved, and the cost "
+             "is the ratio of the minima (load from other jobs only adds time).");
 DEFINE_string(weights, "fit", "Uncertainty mode: the linearisation's data weights, fit | scale | raw (core::DataWeights).");
 
 namespace wavefit {
@@ -418,19 +421,22 @@ void UncertaintyMode(const kinematics::Model& model) {
     if (!core::SynthesizeCapture(model, synth, &capture, &error)) Die(error);
     const core::Observations observations = ObservationsOf(model, capture.markers);
     const core::FitOptions options = DefaultOptions();
-    core::FitResult fit;
-    const double fit_start = CpuSeconds();
-    if (!core::FitTrajectory(model, observations, options, &fit, &error)) Die(error);
-    const double fit_cpu = CpuSeconds() - fit_start;
     core::UncertaintyOptions uncertainty_options;
     if (!ParseDataWeights(FLAGS_weights, &uncertainty_options.data_weights)) Die("--weights must be fit, scale or raw");
+    core::FitResult fit;
     core::Uncertainty u;
-    const double uncertainty_start = CpuSeconds();
-    if (!core::ComputeUncertainty(model, observations, options, core::WindowOptions{}, fit, capture.times,
-                                  uncertainty_options, &u, &error)) {
-      Die(error);
+    double fit_cpu = INFINITY, uncertainty_cpu = INFINITY;
+    for (int r = 0; r < std::max(FLAGS_repeats, 1); ++r) {
+      const double fit_start = CpuSeconds();
+      if (!core::FitTrajectory(model, observations, options, &fit, &error)) Die(error);
+      fit_cpu = std::min(fit_cpu, CpuSeconds() - fit_start);
+      const double uncertainty_start = CpuSeconds();
+      if (!core::ComputeUncertainty(model, observations, options, core::WindowOptions{}, fit, capture.times,
+                                    uncertainty_options, &u, &error)) {
+        Die(error);
+      }
+      uncertainty_cpu = std::min(uncertainty_cpu, CpuSeconds() - uncertainty_start);
     }
-    const double uncertainty_cpu = CpuSeconds() - uncertainty_start;
     const Eigen::MatrixXd q = fit.trajectory->Evaluate(capture.times, 0);
     int inside = 0, total = 0;
     for (int k = 0; k < q.rows(); ++k) {
