@@ -237,7 +237,8 @@ bool SelectLambda(const kinematics::Model& model,
         point.criterion += fold.squared_residual + 2 * fold.gradient.dot(delta) + delta.dot(fold.hessian * delta);
       } else {
         point.step = factor.solve(gradient);
-        point.rss = SquaredError(model, observations, fit.TrajectoryOf(fit.c - point.step, model.dof_names()), fit.weights);
+        point.rss = SquaredError(model, observations, fit.TrajectoryOf(fit.c - point.step, model.dof_names()),
+                                 fit.weights);
         // The step's size in the joints (the basis is linear in the coefficients) and at the
         // markers (its Gauss-Newton image, J_d step).
         const Eigen::MatrixXd dq = fit.TrajectoryOf(point.step, model.dof_names()).Evaluate(observations.times, 0);

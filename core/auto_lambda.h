@@ -98,7 +98,8 @@ struct AutoLambdaOptions {
   /// (kFit) make its step at the fit's own lambda smaller (median 0.03 against 0.04 degrees of
   /// joint over 60 synthetic clips; 0.11 against 0.74 on the clip where the loss's was largest),
   /// but held at the default fit's, they make the predictions at lower weights fit worse: the
-  /// targets were met on 7 of 20 seeds against 9 with the loss on the raw residuals.
+  /// targets were met on 7 of 20 seeds against 10 with kLossScale and 9 with kRawLoss, whose
+  /// picks kLossScale repeats on most clips at two thirds of its linearisation time.
   DataWeights data_weights = DataWeights::kLossScale;
   /// Ceres iterations at the chosen lambda, started from the Gauss-Newton prediction there;
   /// 0: the prediction is the fit (its cost evaluated exactly, LinearizedFit::Cost).

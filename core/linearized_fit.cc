@@ -160,8 +160,9 @@ void Evaluate(ceres::Problem* problem,
     lower.setFromTriplets(entries.begin(), entries.end());
   }
   *hessian = lower.selfadjointView<Eigen::Lower>();
-  VLOG(1) << "evaluate " << crs.num_rows << " rows, " << crs.values.size() << " nonzeros, " << runs.size() << " runs, "
-          << (dense ? "dense" : "triplets") << ": " << std::chrono::duration<double>(t1 - t0).count()
+  VLOG(1) << "evaluate " << crs.num_rows << " rows, " << crs.values.size() << " nonzeros, "
+          << runs.size() << " runs, " << (dense ? "dense" : "triplets") << ": "
+          << std::chrono::duration<double>(t1 - t0).count()
           << " s, products " << std::chrono::duration<double>(t2 - t1).count() << " s, assembly "
           << std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count() << " s";
   *gradient = Eigen::Map<const Eigen::VectorXd>(g.data(), static_cast<int>(g.size()));

@@ -81,7 +81,9 @@ enum class DataWeights {
   /// compressed frames, core/internal/robust_weights.h), each observation's weight from its
   /// residual at the fit with the clip's noise, as the fit's rounds compute them, so that the
   /// problem is the one the fit solved and its Gauss-Newton step at the fit's own lambda is
-  /// small. Otherwise as kRawLoss.
+  /// small. Not exactly zero: the fit's last solve used the weights from before it, and in frames
+  /// it does not resolve it keeps the per-frame IK's weights where they are higher, which would
+  /// need the IK here. Otherwise as kRawLoss.
   kFit,
   /// The loss's reweighting at its fixed scale (RobustLossOptions::scale_m, 20 mm by default:
   /// weights near 1 but for gross errors) on compressed frames: the Gauss-Newton model of

@@ -152,7 +152,8 @@ TEST(LinearizedFit, FitWeightsMakeTheFitNearlyItsOwnMinimum) {
                            DataWeights::kFit))
       << error;
   ASSERT_TRUE(
-      LinearizeFit(model, observations, options, trajectory, fit.term_parameters, &raw, &error, nullptr, DataWeights::kRawLoss))
+      LinearizeFit(model, observations, options, trajectory, fit.term_parameters, &raw, &error, nullptr,
+                   DataWeights::kRawLoss))
       << error;
   ASSERT_EQ(weighted.weights.size(), observations.list.size());
   EXPECT_TRUE(raw.weights.empty());

@@ -52,7 +52,8 @@ DEFINE_bool(per_dof, false, "Uncertainty mode: print each joint's coverage.");
 DEFINE_int32(repeats, 1,
              "Uncertainty mode: fit and uncertainty are timed this many times each, interleaved, and the cost "
              "is the ratio of the minima (load from other jobs only adds time).");
-DEFINE_string(weights, "fit", "Uncertainty mode: the linearisation's data weights, fit | scale | raw (core::DataWeights).");
+DEFINE_string(weights, "fit",
+              "Uncertainty mode: the linearisation's data weights, fit | scale | raw (core::DataWeights).");
 
 namespace wavefit {
 namespace {
@@ -309,7 +310,9 @@ void LambdaMode(const kinematics::Model& model) {
     }
     const bool oracle_met = oracle_near == static_cast<int>(noises.size()) && oracle_better >= 2;
     oracle_seeds_met += oracle_met ? 1 : 0;
-    std::fprintf(stderr, "seed %u marker oracle: within 10 %% of the best at %d of %zu levels, better than the default at %d%s\n",
+    std::fprintf(stderr,
+                 "seed %u marker oracle: within 10 %% of the best at %d of %zu levels, "
+                 "better than the default at %d%s\n",
                  seed, oracle_near, noises.size(), oracle_better, oracle_met ? " (met)" : "");
     for (size_t i = 0; i < variants.size(); ++i) {
       const bool met = near[i] == static_cast<int>(noises.size()) && better[i] >= 2;
@@ -322,8 +325,8 @@ void LambdaMode(const kinematics::Model& model) {
   std::sort(oracle_ratios.begin(), oracle_ratios.end());
   const int within = static_cast<int>(
       std::count_if(oracle_ratios.begin(), oracle_ratios.end(), [](double r) { return r <= 1.1; }));
-  std::printf("\n| marker oracle | seeds meeting both targets | clips within 10 %% | its λ the best | joint RMS / best: "
-              "median | 90th percentile | worst |\n|---|---|---|---|---|---|---|\n");
+  std::printf("\n| marker oracle | seeds meeting both targets | clips within 10 %% | its λ the best | "
+              "joint RMS / best: median | 90th percentile | worst |\n|---|---|---|---|---|---|---|\n");
   std::printf("| | %d of %zu | %d of %d | %d of %d | %.3f | %.3f | %.3f |\n", oracle_seeds_met, num_seeds, within,
               cases, oracle_is_best, cases, oracle_ratios[oracle_ratios.size() / 2],
               oracle_ratios[std::min(oracle_ratios.size() - 1, oracle_ratios.size() * 9 / 10)], oracle_ratios.back());
