@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/fit_errors.h"
+#include "core/internal/robust_weights.h"
 #include "core/internal/selected_inverse.h"
 #include "core/linearized_fit.h"
 
@@ -21,6 +22,7 @@ bool WindowSigma(const kinematics::Model& model,
                  const FitPiece& piece,
                  const FitOptions& options,
                  const std::map<std::string, std::vector<double>>& term_parameters,
+                 DataWeights data_weights,
                  const std::vector<double>& times,
                  Eigen::MatrixXd* sigma,
                  double* residual_sigma,
@@ -28,7 +30,8 @@ bool WindowSigma(const kinematics::Model& model,
                  std::string* error) {
   const auto t0 = Clock::now();
   LinearizedFit fit;
-  if (!LinearizeFit(model, piece.observations, options, *piece.trajectory, term_parameters, &fit, error)) {
+  if (!LinearizeFit(model, piece.observations, options, *piece.trajectory, term_parameters, &fit, error, nullptr,
+                    data_weights)) {
     return false;
   }
   const auto linearised = Clock::now();
@@ -42,15 +45,29 @@ bool WindowSigma(const kinematics::Model& model,
   const auto t1 = Clock::now();
   const internal::SelectedInverse inverse(ldlt);
   const auto t2 = Clock::now();
-  // tr A = tr(H^-1 J_d^T J_d) exactly: J_d^T J_d lies on the pattern of H.
-  double trace = 0;
-  for (int k = 0; k < fit.data_hessian.outerSize(); ++k) {
-    for (Eigen::SparseMatrix<double>::InnerIterator it(fit.data_hessian, k); it; ++it) {
-      trace += inverse(static_cast<int>(it.row()), static_cast<int>(it.col())) * it.value();
+  // tr A = tr(H^-1 J_d^T J_d) exactly, as n - tr(H^-1 (F + lambda Omega)) since H = J_d^T J_d +
+  // F + lambda Omega: the prior and the terms couple far fewer coefficients than the markers (a
+  // quarter of the lookups on a 3 s clip), and both lie on the pattern of H. Both are
+  // symmetric: the lower triangle, off-diagonal entries twice.
+  const Eigen::SparseMatrix<double> rest = fit.fixed_hessian + options.prior.lambda * fit.omega;
+  double trace = fit.num_coefficients();
+  for (int k = 0; k < rest.outerSize(); ++k) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(rest, k); it; ++it) {
+      if (it.row() < it.col()) continue;
+      trace -= (it.row() == it.col() ? 1 : 2) * inverse(static_cast<int>(it.row()), static_cast<int>(it.col())) *
+               it.value();
     }
   }
-  const FitErrors errors = ComputeFitErrors(model, piece.observations, *piece.trajectory);
-  const double rss = errors.marker_rms_m * errors.marker_rms_m * errors.observations;
+  // The residual variance of the problem H belongs to: weighted like its data part.
+  double rss = 0;
+  if (fit.weights.empty()) {
+    const FitErrors errors = ComputeFitErrors(model, piece.observations, *piece.trajectory);
+    rss = errors.marker_rms_m * errors.marker_rms_m * errors.observations;
+  } else {
+    const std::vector<double> norms = internal::ResidualNorms(
+        model, piece.observations, piece.trajectory->Evaluate(piece.observations.times, 0));
+    for (size_t i = 0; i < norms.size(); ++i) rss += fit.weights[i] * norms[i] * norms[i];
+  }
   const double dof_left = std::max(fit.num_data - trace, 1.0);
   const double variance = rss / dof_left;
   *residual_sigma = std::sqrt(variance);
@@ -64,23 +81,39 @@ bool WindowSigma(const kinematics::Model& model,
     const double s = std::clamp((times[i] - fit.start_time) / fit.duration, 0.0, 1.0);
     fit.basis.EvaluateNonzero(s, 0, &functions[i], &values[i]);
   }
-  VLOG(1) << "linearise and factor " << std::chrono::duration<double>(t1 - t0).count() << " s, selected inverse "
-          << std::chrono::duration<double>(t2 - t1).count() << " s, then " 
-          << std::chrono::duration<double>(Clock::now() - t2).count() << " s";
+  const auto t3 = Clock::now();
+  // phi^T (H^-1)_dd phi per DOF: the block of the nonzero functions' entries is gathered once
+  // per set of functions (consecutive times share one until a knot passes), each pair once.
   sigma->setZero(times.size(), num_dofs);
-  for (int slot = 0; slot < num_dofs; ++slot) {
-    const int dof = fit.slot_dof[slot];
-    for (size_t i = 0; i < times.size(); ++i) {
-      double v = 0;
-      for (size_t x = 0; x < functions[i].size(); ++x) {
-        for (size_t y = 0; y < functions[i].size(); ++y) {
-          v += values[i][x] * values[i][y] *
-               inverse(functions[i][x] * num_dofs + slot, functions[i][y] * num_dofs + slot);
+  Eigen::MatrixXd block;  // pairs x slots
+  for (size_t i = 0; i < times.size(); ++i) {
+    const std::vector<int>& f = functions[i];
+    const int count = static_cast<int>(f.size());
+    if (i == 0 || f != functions[i - 1]) {
+      block.resize(count * (count + 1) / 2, num_dofs);
+      int pair = 0;
+      for (int x = 0; x < count; ++x) {
+        for (int y = x; y < count; ++y, ++pair) {
+          for (int slot = 0; slot < num_dofs; ++slot) {
+            block(pair, slot) = (x == y ? 1 : 2) * inverse(f[x] * num_dofs + slot, f[y] * num_dofs + slot);
+          }
         }
       }
-      (*sigma)(i, dof) = std::sqrt(std::max(v, 0.0) * variance);
+    }
+    Eigen::VectorXd products(count * (count + 1) / 2);
+    int pair = 0;
+    for (int x = 0; x < count; ++x) {
+      for (int y = x; y < count; ++y, ++pair) products[pair] = values[i][x] * values[i][y];
+    }
+    const Eigen::VectorXd v = block.transpose() * products;
+    for (int slot = 0; slot < num_dofs; ++slot) {
+      (*sigma)(static_cast<Eigen::Index>(i), fit.slot_dof[slot]) = std::sqrt(std::max(v[slot], 0.0) * variance);
     }
   }
+  VLOG(1) << "uncertainty: linearise and factor " << std::chrono::duration<double>(t1 - t0).count()
+          << " s, selected inverse " << std::chrono::duration<double>(t2 - t1).count() << " s, trace and basis "
+          << std::chrono::duration<double>(t3 - t2).count() << " s, sigma "
+          << std::chrono::duration<double>(Clock::now() - t3).count() << " s";
   return true;
 }
 
@@ -138,7 +171,8 @@ bool ComputeUncertainty(const kinematics::Model& model,
     }
     Eigen::MatrixXd sigma;
     double residual_sigma = 0, trace = 0;
-    if (!WindowSigma(model, pieces[w], options, result.term_parameters, window_times, &sigma,
+    if (!WindowSigma(model, pieces[w], options, result.term_parameters, uncertainty_options.data_weights, window_times,
+                     &sigma,
                      &residual_sigma, &trace, error)) {
       if (n > 1) *error = "window " + std::to_string(w + 1) + ": " + *error;
       return false;
