@@ -113,7 +113,7 @@ constexpr double kFollowedRatio = 0.5;
 constexpr int kMinRigidMates = 2;  // one mate's distance leaves a whole sphere of places
 
 // RMS over the visible mates of marker j at frame k, except `skip_a` and `skip_b`, of how far the
-// point y is from each mate's distance; -1 with fewer than kMinRigidMates mates.
+// point y is from each mate's distance; -1 with fewer than `min_mates` mates.
 double RigidError(const Observations& observations,
                   const SampleGrid& grid,
                   const RigidMates& rigid,
@@ -121,7 +121,8 @@ double RigidError(const Observations& observations,
                   int j,
                   const Eigen::Vector3d& y,
                   int skip_a,
-                  int skip_b) {
+                  int skip_b,
+                  int min_mates = kMinRigidMates) {
   double sum = 0;
   int count = 0;
   for (const auto& [i, d] : rigid.mates[j]) {
@@ -132,7 +133,7 @@ double RigidError(const Observations& observations,
     sum += e * e;
     ++count;
   }
-  return count >= kMinRigidMates ? std::sqrt(sum / count) : -1.0;
+  return count >= min_mates ? std::sqrt(sum / count) : -1.0;
 }
 
 // The swap threshold of the rigid evidence: max(min_outlier_m, outlier_factor * the median rigid
@@ -267,10 +268,34 @@ std::vector<LabelSwap> FindSwapsOnce(const kinematics::Model& model,
           auto belongs = [&](int f) {
             return state[f] == 0 && count[f] > 0 && (partial[f] || exchanged[f] < labelled[f]);
           };
-          for (int f = swap.end; f < j && (count[f] == 0 || belongs(f)); ++f) {
+          // So do the frames where the fit followed the swap so far that the one label in view
+          // fits (a head turned to the swapped front marker while the other front marker is
+          // hidden), when that label's sample keeps the other marker's distances to the body's
+          // markers in view and not its own. One mate is enough for this: the test chooses
+          // between two known distances instead of placing the sample, and mirror pairs differ in
+          // it (a front marker of a head is nearer the back marker on its own side). A sample on
+          // its own distances holds the labels.
+          auto keeps_other_distances = [&](int f) {
+            if (count[f] == 0 || (count[f] == 2 && state[f] == -1)) return false;
+            bool swapped = false;
+            for (const int own : {a, b}) {
+              const int o = grid.observation[grid.at(f, own)];
+              if (o < 0) continue;
+              const Eigen::Vector3d& y = observations.list[o].y_W;
+              const double l = RigidError(observations, grid, rigid, f, own, y, a, b, 1);
+              const double x = RigidError(observations, grid, rigid, f, own == a ? b : a, y, a, b, 1);
+              if (l < 0 || x < 0) continue;
+              if (l <= rigid_threshold) return false;
+              if (x < rigid_threshold && x < 0.5 * l) swapped = true;
+            }
+            return swapped;
+          };
+          for (int f = swap.end; f < j && (count[f] == 0 || belongs(f) || keeps_other_distances(f)); ++f) {
             if (count[f] > 0) swap.end = f + 1;
           }
-          for (int f = swap.start - 1; f >= run_floor && state[f] != -1 && (count[f] == 0 || belongs(f)); --f) {
+          for (int f = swap.start - 1;
+               f >= run_floor && (count[f] == 0 || (state[f] != -1 && belongs(f)) || keeps_other_distances(f));
+               --f) {
             if (count[f] > 0) swap.start = f;
           }
           swap.evidence_frames = evidence;
