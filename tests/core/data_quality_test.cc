@@ -319,6 +319,65 @@ TEST(DataQuality, ThreeLabelsInACycleAreDescribedByTwoPassesAndUndone) {
   EXPECT_LT(worst, 0.01);
 }
 
+// Turns the neck of q so that marker `j` lands on `target` (Gauss-Newton on the three neck
+// DOFs, as near as they reach): a fit that followed a swapped front head label while the other front marker is hidden.
+void TurnHeadOnto(int j, const Eigen::Vector3d& target, Eigen::VectorXd* q) {
+  std::vector<int> columns;
+  const std::vector<int>& dofs = Model().marker_dofs(j);
+  for (size_t c = 0; c < dofs.size(); ++c) {
+    if (Model().dof_names()[dofs[c]].rfind("neck_", 0) == 0) columns.push_back(static_cast<int>(c));
+  }
+  ASSERT_EQ(columns.size(), 3u);
+  kinematics::ModelData data(Model());
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    kinematics::ForwardKinematics(Model(), *q, &data);
+    kinematics::MarkerJacobians(Model(), *q, &data);
+    Eigen::Matrix3d J;
+    for (int c = 0; c < 3; ++c) J.col(c) = data.J_pWM_q[j].col(columns[c]);
+    const Eigen::Vector3d step = J.colPivHouseholderQr().solve(target - data.p_WM[j]);
+    for (int c = 0; c < 3; ++c) (*q)[dofs[columns[c]]] += step[c];
+  }
+  kinematics::ForwardKinematics(Model(), *q, &data);
+  ASSERT_LT((data.p_WM[j] - target).norm(), 5e-3);  // the 1 mm noise and a reach the neck lacks
+}
+
+TEST(DataQuality, ASwapSpanCoversTheFramesWhereTheOneLabelInViewKeepsTheOtherMarkersDistances) {
+  // LFHD and RFHD exchanged over [40, 80). In [70, 80) RFHD and RBHD are hidden and the head is
+  // turned so that the LFHD label, which holds RFHD's sample, fits: no residual tells the
+  // labellings apart there, but the sample's distance to LBHD is RFHD's, not LFHD's. With the
+  // labels right in [70, 80) (the swap ends at 70) the same turned head must not extend it.
+  SynthOptions synth;
+  synth.duration_s = 2;
+  synth.noise_mm = 1;
+  synth.seed = 7;
+  const SynthCapture clean = Synthesize(synth);
+  const int lf = Model().FindMarker("LFHD"), rf = Model().FindMarker("RFHD"), rb = Model().FindMarker("RBHD");
+  const int m = clean.markers.num_markers();  // synth writes the model's markers in order
+  for (const int swap_end : {80, 70}) {
+    SynthCapture capture = clean;
+    for (int k = 40; k < swap_end; ++k) {
+      std::swap(capture.markers.positions[static_cast<size_t>(k) * m + lf],
+                capture.markers.positions[static_cast<size_t>(k) * m + rf]);
+    }
+    Eigen::MatrixXd q = capture.truth;
+    for (int k = 70; k < 80; ++k) {
+      capture.markers.visible[static_cast<size_t>(k) * m + rf] = 0;
+      capture.markers.visible[static_cast<size_t>(k) * m + rb] = 0;
+      Eigen::VectorXd qk = q.row(k).transpose();
+      TurnHeadOnto(lf, capture.markers.position(k, lf), &qk);
+      q.row(k) = qk.transpose();
+    }
+    const Observations observations = testing::ObservationsOf(Model(), capture.markers);
+    const DataQuality quality = AnalyseDataQuality(Model(), observations, q);
+    const auto swap = std::find_if(quality.swaps.begin(), quality.swaps.end(), [&](const LabelSwap& s) {
+      return std::minmax(s.marker_a, s.marker_b) == std::minmax(lf, rf);
+    });
+    ASSERT_NE(swap, quality.swaps.end()) << "swap ending at " << swap_end;
+    EXPECT_EQ(swap->start, 40) << "swap ending at " << swap_end;
+    EXPECT_EQ(swap->end, swap_end);
+  }
+}
+
 TEST(DataQuality, ACleanClipHasNoSwapsNoOutliersAndNoRankDeficientFrames) {
   SynthOptions options;
   options.noise_mm = 1;
