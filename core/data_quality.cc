@@ -274,7 +274,8 @@ std::vector<LabelSwap> FindSwapsOnce(const kinematics::Model& model,
           // markers in view and not its own. One mate is enough for this: the test chooses
           // between two known distances instead of placing the sample, and mirror pairs differ in
           // it (a front marker of a head is nearer the back marker on its own side). A sample on
-          // its own distances holds the labels.
+          // its own distances holds the labels. It only widens a swap the residuals found, so
+          // a body's mirror image (its back pair exchanged instead) is not taken for one.
           auto keeps_other_distances = [&](int f) {
             if (count[f] == 0 || (count[f] == 2 && state[f] == -1)) return false;
             bool swapped = false;

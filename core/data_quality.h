@@ -23,8 +23,12 @@
 //    markers are on one body, its fit residual must also drop when the labels are exchanged
 //    (distances alone cannot tell a body from its mirror image). Its span runs from the first to the last evidence frame,
 //    widened over the neighbouring frames, short of one against, where neither labelling fits
-//    but the exchange fits better or one label holds the other's sample. A candidate stands if
-//    no candidate with a larger drop (fit and rigid, summed) overlaps it with a marker in common.
+//    but the exchange fits better or one label holds the other's sample, and over those where
+//    the fit followed the swap so far that the label in view fits (the other marker hidden)
+//    but its sample keeps the other marker's distances to its body's markers in view, even one,
+//    and not its own (off them by more than T_r; the other's within T_r and half that). A
+//    candidate stands if no candidate with a larger drop (fit and rigid, summed) overlaps it
+//    with a marker in common.
 //    Swaps that overlap and share a marker compose (three labels in a cycle over the overlap,
 //    which no exchange of two undoes), so the search runs in passes: each on the labels as the
 //    earlier passes left them, a later pass keeping only swaps that overlap an earlier one with
