@@ -39,15 +39,33 @@ FitOptions DefaultOptions() {
   return options;
 }
 
-TEST(SelectLambda, CriterionHasAnInteriorMinimumAndTheTraceFallsWithLambda) {
-  const kinematics::Model model = Performer();
-  const SynthCapture capture = Capture(model, 1.0, 11);
-  const Observations observations = ObservationsOf(model, capture.markers);
-  const FitOptions options = DefaultOptions();
+// A synthetic clip (2 s, gaps) and its fit with `options`: where the tests of the selection start.
+struct FittedClip {
+  kinematics::Model model = Performer();
+  SynthCapture capture;
+  Observations observations;
   FitResult fit;
+  const BasisTrajectory& trajectory() const { return dynamic_cast<const BasisTrajectory&>(*fit.trajectory); }
+};
+
+bool FitClip(double noise_mm, uint32_t seed, const FitOptions& options, FittedClip* clip) {
+  clip->capture = Capture(clip->model, noise_mm, seed);
+  clip->observations = ObservationsOf(clip->model, clip->capture.markers);
   std::string error;
-  ASSERT_TRUE(FitTrajectory(model, observations, options, &fit, &error)) << error;
-  const auto& trajectory = dynamic_cast<const BasisTrajectory&>(*fit.trajectory);
+  const bool ok = FitTrajectory(clip->model, clip->observations, options, &clip->fit, &error);
+  EXPECT_TRUE(ok) << error;
+  return ok;
+}
+
+TEST(SelectLambda, CriterionHasAnInteriorMinimumAndTheTraceFallsWithLambda) {
+  const FitOptions options = DefaultOptions();
+  FittedClip clip;
+  ASSERT_TRUE(FitClip(1.0, 11, options, &clip));
+  const kinematics::Model& model = clip.model;
+  const Observations& observations = clip.observations;
+  const FitResult& fit = clip.fit;
+  const BasisTrajectory& trajectory = clip.trajectory();
+  std::string error;
   AutoLambdaOptions gcv;
   gcv.criterion = LambdaCriterion::kGcv;
   gcv.min_lambda = 1e-15;
@@ -105,17 +123,15 @@ TEST(SelectLambda, CriterionHasAnInteriorMinimumAndTheTraceFallsWithLambda) {
 // fixed weights, the default, the fit's last solve used the weights from before it and the
 // linearisation those at its solution: the two costs differ slightly.)
 TEST(LinearizedFit, CostAtTheFitIsTheFitsFinalCost) {
-  const kinematics::Model model = Performer();
-  const SynthCapture capture = Capture(model, 1.0, 5);
-  const Observations observations = ObservationsOf(model, capture.markers);
   FitOptions options = DefaultOptions();
   options.marker_loss.reweight = false;
-  FitResult fit;
-  std::string error;
-  ASSERT_TRUE(FitTrajectory(model, observations, options, &fit, &error)) << error;
+  FittedClip clip;
+  ASSERT_TRUE(FitClip(1.0, 5, options, &clip));
+  const FitResult& fit = clip.fit;
   LinearizedFit linearized;
-  ASSERT_TRUE(LinearizeFit(model, observations, options, dynamic_cast<const BasisTrajectory&>(*fit.trajectory),
-                           fit.term_parameters, &linearized, &error))
+  std::string error;
+  ASSERT_TRUE(LinearizeFit(clip.model, clip.observations, options, clip.trajectory(), fit.term_parameters,
+                           &linearized, &error))
       << error;
   EXPECT_NEAR(linearized.Cost(linearized.c, options.prior.lambda), fit.final_cost, 1e-9 * fit.final_cost);
   // Doubling the weight adds the prior's cost once more: positive, and the data part unchanged.
@@ -139,14 +155,14 @@ double StepAtOwnLambdaDeg(const LinearizedFit& fit, const FitOptions& options, c
 // weights is the problem the fit solved, so the fit is nearly its minimum; the loss on the raw
 // residuals is another problem, whose minimum lies elsewhere (0.74 degrees away on this clip).
 TEST(LinearizedFit, FitWeightsMakeTheFitNearlyItsOwnMinimum) {
-  const kinematics::Model model = Performer();
-  const SynthCapture capture = Capture(model, 0.5, 10);
-  const Observations observations = ObservationsOf(model, capture.markers);
   const FitOptions options = DefaultOptions();
-  FitResult fit;
+  FittedClip clip;
+  ASSERT_TRUE(FitClip(0.5, 10, options, &clip));
+  const kinematics::Model& model = clip.model;
+  const Observations& observations = clip.observations;
+  const FitResult& fit = clip.fit;
+  const BasisTrajectory& trajectory = clip.trajectory();
   std::string error;
-  ASSERT_TRUE(FitTrajectory(model, observations, options, &fit, &error)) << error;
-  const auto& trajectory = dynamic_cast<const BasisTrajectory&>(*fit.trajectory);
   LinearizedFit weighted, raw;
   ASSERT_TRUE(LinearizeFit(model, observations, options, trajectory, fit.term_parameters, &weighted, &error, nullptr,
                            DataWeights::kFit))
@@ -169,13 +185,14 @@ TEST(LinearizedFit, FitWeightsMakeTheFitNearlyItsOwnMinimum) {
 // whose step moves the joints several degrees per millimetre at the markers, and its joint
 // error doubles against the fixed default; the step bound keeps a weight near the default's.
 TEST(SelectLambda, StepBoundKeepsAWeightTheMarkersCannotJudge) {
-  const kinematics::Model model = Performer();
-  const SynthCapture capture = Capture(model, 1.0, 10);
-  const Observations observations = ObservationsOf(model, capture.markers);
   const FitOptions options = DefaultOptions();
-  FitResult fit;
+  FittedClip clip;
+  ASSERT_TRUE(FitClip(1.0, 10, options, &clip));
+  const kinematics::Model& model = clip.model;
+  const Observations& observations = clip.observations;
+  const SynthCapture& capture = clip.capture;
+  const FitResult& fit = clip.fit;
   std::string error;
-  ASSERT_TRUE(FitTrajectory(model, observations, options, &fit, &error)) << error;
   const double at_default = JointRmsDeg(*fit.trajectory, capture);
   AutoLambdaOptions plain;
   plain.max_joint_per_marker = 0;
