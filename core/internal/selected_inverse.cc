@@ -65,11 +65,16 @@ SelectedInverse::SelectedInverse(const Eigen::SimplicialLDLT<Eigen::SparseMatrix
     }
     // Z L = L^-T D^-1 is upper triangular: Z_SJ L_JJ + Z_SS L_SJ = 0 and
     // Z_JJ L_JJ + Z_SJ^T L_SJ = L_JJ^-T D_J^-1.
-    z_sj.noalias() = -z_ss * l_sj;
-    l_jj.triangularView<Eigen::UnitLower>().solveInPlace<Eigen::OnTheRight>(z_sj);
+    // A run with nothing below it (the last) has an empty S: Eigen's triangular solve must not
+    // see an empty right-hand side, whose data pointer is null.
+    z_sj.resize(m, width);
+    if (m > 0) {
+      z_sj.noalias() = -z_ss * l_sj;
+      l_jj.triangularView<Eigen::UnitLower>().solveInPlace<Eigen::OnTheRight>(z_sj);
+    }
     z_jj = d.segment(j0, width).cwiseInverse().asDiagonal();
     l_jj.transpose().triangularView<Eigen::UnitUpper>().solveInPlace(z_jj);
-    z_jj.noalias() -= z_sj.transpose() * l_sj;
+    if (m > 0) z_jj.noalias() -= z_sj.transpose() * l_sj;
     l_jj.triangularView<Eigen::UnitLower>().solveInPlace<Eigen::OnTheRight>(z_jj);
     for (int c = 0; c < width; ++c) {
       const int j = j0 + c, begin = outer[j];
