@@ -37,12 +37,6 @@ struct RoundSolve {
 // long clips): 11 B-splines over 5 s, too coarse to follow a label swap of 0.2 s or more.
 constexpr int kWeightLevel = 3;
 
-// Whether the robust loss is applied by reweighting the compressed frames.
-bool Reweights(const FitOptions& options) {
-  return options.marker_loss.type != LossType::kNone && options.marker_loss.reweight &&
-         options.solver.compress_frames && options.solver.block_layout == BlockLayout::kChain;
-}
-
 // One round: eq. (5) over the current basis from `coefficients`, which receive the solution.
 RoundSolve SolveRound(const kinematics::Model& model,
                       const Observations& observations,
@@ -54,7 +48,7 @@ RoundSolve SolveRound(const kinematics::Model& model,
   problem_options.block_layout = options.solver.block_layout;
   problem_options.compress_frames = options.solver.compress_frames;
   // Reweighted observations carry the robust loss themselves.
-  if (!Reweights(options)) problem_options.marker_loss = options.marker_loss;
+  if (!internal::AppliesLossByReweighting(options)) problem_options.marker_loss = options.marker_loss;
   // The Jacobian is asked for to show the paper's wavelet structure (Fig. 3-4), which lifting
   // would replace by B-splines and grouping would reorder.
   problem_options.lift_complete_levels =
@@ -187,7 +181,7 @@ bool FitAdaptive(const kinematics::Model& model,
   };
   // With a reweighted robust loss the solves see `weighted`, and the refinement, stall, stop
   // and best-round rules judge `inliers`: the observations the loss has not discounted.
-  const bool reweight = Reweights(options);
+  const bool reweight = internal::AppliesLossByReweighting(options);
   const double noise_m = reweight ? EstimateMarkerNoise(observations) : 0;
   Observations weighted, inliers;
   // In a frame the fit does not resolve yet (its median residual above the tolerance: a coarse

@@ -229,9 +229,9 @@ bool LinearizeFit(const kinematics::Model& model,
   auto kept = std::make_shared<LinearizedFit::Problem>();
   const bool compressible = problem_options.compress_frames && options.marker_loss.type != LossType::kNone &&
                             options.solver.block_layout == BlockLayout::kChain;
-  // The fit's reweighting: core/adaptive_fit.cc applies it under the same conditions, with the
-  // weights of each round from the residuals at the last one's solution and the clip's noise.
-  const bool fit = data_weights == DataWeights::kFit && compressible && options.marker_loss.reweight;
+  // The fit's reweighting: core/adaptive_fit.cc computes each round's weights from the residuals
+  // at the last one's solution and the clip's noise.
+  const bool fit = data_weights == DataWeights::kFit && internal::AppliesLossByReweighting(options);
   const bool reweighted = fit || (data_weights == DataWeights::kLossScale && compressible);
   std::vector<double> weights;
   if (reweighted) {

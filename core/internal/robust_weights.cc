@@ -9,6 +9,11 @@
 
 namespace wavefit::core::internal {
 
+bool AppliesLossByReweighting(const FitOptions& options) {
+  return options.marker_loss.type != LossType::kNone && options.marker_loss.reweight &&
+         options.solver.compress_frames && options.solver.block_layout == BlockLayout::kChain;
+}
+
 std::vector<double> ResidualNorms(const kinematics::Model& model,
                                   const Observations& observations,
                                   const Eigen::MatrixXd& q) {

@@ -22,6 +22,10 @@
 
 namespace wavefit::core::internal {
 
+/// Whether a fit with `options` applies its robust loss by reweighting compressed frames between
+/// rounds (these weights) rather than as a Ceres loss on each marker residual.
+bool AppliesLossByReweighting(const FitOptions& options);
+
 struct RobustScale {
   double noise_factor = 4;
   double median_factor = 3;
