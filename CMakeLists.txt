@@ -38,7 +38,9 @@ if(WAVEFIT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Dependencies run one way: io, basis <- kinematics <- residuals <- core <- tools.
+# Dependencies run one way: basis, kinematics (each on Eigen alone) <- residuals <- core <- tools,
+# with core/io (file formats) under core; inside core, fit <- analysis, setup, export, synth <-
+# pipeline (core/CMakeLists.txt).
 add_subdirectory(core/io)
 add_subdirectory(basis)
 add_subdirectory(kinematics)

@@ -22,6 +22,11 @@ function(wavefit_add_library name)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/wavefit>)
   target_link_libraries(wavefit_${name} PUBLIC ${ARG_DEPS})
+  # A shared library that uses a symbol of a library it does not list fails to link, so the
+  # one-way dependencies between the libraries are checked by every build.
+  if(BUILD_SHARED_LIBS AND NOT WAVEFIT_SANITIZE)
+    target_link_options(wavefit_${name} PRIVATE -Wl,--no-undefined)
+  endif()
   install(TARGETS wavefit_${name} EXPORT wavefitTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -34,6 +39,16 @@ function(wavefit_add_library name)
       install(FILES ${src} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wavefit/${folder}/${sub})
     endif()
   endforeach()
+endfunction()
+
+# wavefit_add_folder_library(NAME [DEPS target...]): wavefit_add_library over every .cc and .h of the
+# calling folder and its internal/ folder.
+function(wavefit_add_folder_library name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${CMAKE_CURRENT_SOURCE_DIR}/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/*.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.h)
+  wavefit_add_library(${name} SOURCES ${sources} DEPS ${ARG_DEPS})
 endfunction()
 
 # wavefit_add_test(NAME SOURCES src... [DEPS target...])

@@ -1,7 +1,7 @@
 #pragma once
 
 // Marker sets: which marker sits where on the model, given as data. Reading a marker-set CSV is
-// core's job (core/model_files.h); this unit only checks the markers against the model.
+// core's job (core/fit/model_files.h); this unit only checks the markers against the model.
 
 #include <Eigen/Core>
 #include <string>

@@ -47,7 +47,7 @@ struct Marker {
   int body = -1;
   Eigen::Vector3d p_BM = Eigen::Vector3d::Zero();
   double weight = 1.0;
-  /// Stiffness of the calibration prior on p_BM (dimensionless, see core/calibration.h: bony
+  /// Stiffness of the calibration prior on p_BM (dimensionless, see core/setup/calibration.h: bony
   /// landmarks stiff, cluster markers loose); < 0: not given, the calibration's default applies.
   double stiffness = -1.0;
 };

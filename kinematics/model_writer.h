@@ -2,7 +2,7 @@
 
 // The text of a (scaled, calibrated) model's files, in the formats the URDF loader and the
 // marker-set reader read, so a performer calibrated on one capture can be reused on others.
-// Reading the source URDF and writing files is core's job (core/model_files.h).
+// Reading the source URDF and writing files is core's job (core/fit/model_files.h).
 
 #include <string>
 

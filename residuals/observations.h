@@ -2,7 +2,7 @@
 
 // The measurements a fit explains, in the solver's terms. They sit with the residuals because
 // the marker residuals and the residual terms read them; core builds them from captures
-// (core/observations.h).
+// (core/fit/observations.h).
 
 #include <Eigen/Core>
 #include <vector>
@@ -20,7 +20,7 @@ struct Observation {
   int marker;  ///< Index into kinematics::Model::markers().
   Eigen::Vector3d y_W;
   /// Multiplies the observation's squared residual in the compressed frames: 1, or the robust
-  /// loss's reweighting (core/internal/robust_weights.h).
+  /// loss's reweighting (core/fit/internal/robust_weights.h).
   double weight = 1;
 };
 

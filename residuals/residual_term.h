@@ -11,7 +11,7 @@
 // The solver core calls AddTo() once per solve, after the marker residuals and the prior are in
 // the problem, so a term works unchanged in every round of the adaptive loop (whose active basis
 // changes between solves) and in every window of a long clip. The command line reaches terms
-// through a name -> factory registry that lives in tools/ (tools/term_registry.h).
+// through a name -> factory registry that lives in tools/ (tools/cli/term_registry.h).
 
 #include <ceres/problem.h>
 

@@ -1,20 +1,19 @@
-# The command-line program build/bin/wavefit. Each subcommand is one file in tools/commands/ that
-# registers itself (WAVEFIT_REGISTER_COMMAND), so adding a subcommand touches no other file.
-# Residual terms offered on the command line register the same way, from tools/terms/: compiled
-# into the program itself, their registrations run in static and shared builds alike.
-file(GLOB WAVEFIT_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cc)
-file(GLOB WAVEFIT_TERM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/terms/*.cc)
-add_subdirectory(batch)
-add_executable(wavefit wavefit_main.cc command.cc flags.cc term_registry.cc field_names.cc batch/options_hash.cc
-  ${WAVEFIT_COMMAND_SOURCES} ${WAVEFIT_TERM_SOURCES})
+# The command-line program build/bin/wavefit, from tools/cli/. Each subcommand is one file in
+# cli/commands/ that registers itself (WAVEFIT_REGISTER_COMMAND), so adding a subcommand touches no
+# other file. Residual terms offered on the command line register the same way, from cli/terms/.
+# All of it is built once, as an object library that the program and the Python module both link:
+# unlike a static archive, an object library keeps the registrations nothing refers to.
+file(GLOB WAVEFIT_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/commands/*.cc)
+file(GLOB WAVEFIT_TERM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/terms/*.cc)
+add_subdirectory(cli/batch)
+add_library(wavefit_cli OBJECT cli/command.cc cli/flags.cc cli/term_registry.cc
+  cli/batch/options_hash.cc ${WAVEFIT_COMMAND_SOURCES} ${WAVEFIT_TERM_SOURCES})
+target_compile_options(wavefit_cli PRIVATE ${WAVEFIT_WARNINGS})
+target_include_directories(wavefit_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(wavefit_cli PUBLIC wavefit::core wavefit_tools_batch gflags glog::glog)
+add_executable(wavefit cli/wavefit_main.cc)
 target_compile_options(wavefit PRIVATE ${WAVEFIT_WARNINGS})
-target_include_directories(wavefit PRIVATE ${PROJECT_SOURCE_DIR})
-foreach(lib io basis kinematics residuals core)
-  if(TARGET wavefit_${lib})
-    target_link_libraries(wavefit PRIVATE wavefit::${lib})
-  endif()
-endforeach()
-target_link_libraries(wavefit PRIVATE wavefit_tools_batch gflags glog::glog)
+target_link_libraries(wavefit PRIVATE wavefit_cli)
 # The installed program finds the installed wavefit libraries beside it, wherever the prefix.
 set_target_properties(wavefit PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS wavefit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

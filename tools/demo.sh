@@ -29,7 +29,7 @@ echo "== wavefit fit --calibrate: the performer's bone lengths and marker offset
 "$bin" fit "${clip[@]}" "${model[@]}" --calibrate --out="$out/wavelet_calibrated"
 
 echo "== Figures like the paper's (Fig. 2-6, active wavelets, per-marker errors)"
-/usr/bin/python3 tools/plot_fit.py --out="$out/figures" --dof=r_elbow_flexion \
+/usr/bin/python3 tools/scripts/plot_fit.py --out="$out/figures" --dof=r_elbow_flexion \
   --basis="$out/basis_level3_samples.csv" --jacobian="$out/wavelet_jacobian.txt" \
   "$out/sequential" "$out/bspline3" "$out/wavelet"
 

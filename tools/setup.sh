@@ -4,7 +4,7 @@
 WAVEFIT_PACKAGES=(
   cmake g++ make pkg-config
   libeigen3-dev libceres-dev libsuitesparse-dev libgoogle-glog-dev libgflags-dev
-  libgtest-dev libgmock-dev libbenchmark-dev liburdfdom-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev liburdfdom-dev libtinyxml-dev nlohmann-json3-dev
   # zlib's crc32 for the .npz export (core/io/npz_writer.h).
   zlib1g-dev
   python3 python3-numpy python3-matplotlib

@@ -3,7 +3,7 @@
 // Model-free checks of a capture: the spans where a marker is missing (dropouts) and the samples
 // that leave the marker's own smooth path (jumps: ghost markers, single-frame spikes, the steps
 // where two labels start or stop being swapped). Needs no model, so any capture can be checked
-// before it is fitted (`wavefit markers`); core/data_quality.h adds the model's view.
+// before it is fitted (`wavefit markers`); core/analysis/data_quality.h adds the model's view.
 
 #include <vector>
 

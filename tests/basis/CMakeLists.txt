@@ -11,7 +11,7 @@ if(TARGET wavefit)
     add_dependencies(basis_basis_command_test wavefit)
   endif()
   # Cross-check of `wavefit basis --matrix=P|Q|G` against the independent numpy implementation
-  # tools/basis_reference.py, degrees 1-5 and levels 0-10, to 1e-9 (Q columns up to sign).
+  # tools/scripts/basis_reference.py, degrees 1-5 and levels 0-10, to 1e-9 (Q columns up to sign).
   # Debian's python3 has python3-numpy (tools/setup.sh); another python3 first on PATH may not.
   find_program(WAVEFIT_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
   if(NOT WAVEFIT_PYTHON3)
@@ -24,7 +24,7 @@ if(TARGET wavefit)
   endif()
   if(WAVEFIT_PYTHON3_NUMPY EQUAL 0)
     add_test(NAME basis_python_cross_check
-      COMMAND ${WAVEFIT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/basis_reference.py
+      COMMAND ${WAVEFIT_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/scripts/basis_reference.py
               --wavefit=$<TARGET_FILE:wavefit> --max-level=10 --tolerance=1e-9)
     set_tests_properties(basis_python_cross_check PROPERTIES TIMEOUT 600)
   else()

@@ -1,4 +1,4 @@
-#include "core/auto_lambda.h"
+#include "core/analysis/auto_lambda.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/linearized_fit.h"
-#include "core/synth.h"
+#include "core/analysis/linearized_fit.h"
+#include "core/synth/synth.h"
 #include "tests/core/fit_test_support.h"
 
 namespace wavefit::core {

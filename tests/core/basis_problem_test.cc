@@ -1,14 +1,14 @@
-#include "core/basis_problem.h"
+#include "core/fit/basis_problem.h"
 
 #include <ceres/sized_cost_function.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "core/adaptive_fit.h"
-#include "core/fit.h"
-#include "core/initial_guess.h"
-#include "core/synth.h"
+#include "core/fit/adaptive_fit.h"
+#include "core/fit/fit.h"
+#include "core/fit/initial_guess.h"
+#include "core/synth/synth.h"
 #include "kinematics/forward_kinematics.h"
 #include "residuals/body_path.h"
 #include "tests/core/fit_test_support.h"

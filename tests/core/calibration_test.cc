@@ -1,4 +1,4 @@
-#include "core/calibration.h"
+#include "core/setup/calibration.h"
 
 #include <gtest/gtest.h>
 
@@ -9,9 +9,9 @@
 #include <random>
 #include <sstream>
 
-#include "core/frame_ik.h"
-#include "core/model_files.h"
-#include "core/synth.h"
+#include "core/fit/frame_ik.h"
+#include "core/fit/model_files.h"
+#include "core/synth/synth.h"
 #include "kinematics/model_writer.h"
 #include "kinematics/scaling.h"
 #include "kinematics/urdf_loader.h"

@@ -1,4 +1,4 @@
-#include "core/data_quality.h"
+#include "core/analysis/data_quality.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <set>
 #include <tuple>
 
-#include "core/fit.h"
+#include "core/fit/fit.h"
 #include "core/io/trc.h"
-#include "core/synth.h"
+#include "core/synth/synth.h"
 #include "kinematics/forward_kinematics.h"
 #include "tests/core/fit_test_support.h"
 
@@ -150,7 +150,7 @@ TEST(DataQuality, AgainstTheTrueTrajectoryFindsEverySwapAndOutlierExactly) {
 
 TEST(DataQuality, SwapsAndOutliersOfTheDefaultFitMeetTheTargets) {
   // Two clips, outliers of 6 and 20 cm: precision and recall >= 0.9, spans within 2 frames
-  // (tools/bench_data_quality.sh measures more clips).
+  // (tools/bench/bench_data_quality.sh measures more clips).
   Score total;
   for (const auto& [seed, outlier_mm] : {std::pair<uint32_t, double>{2, 60}, {4, 200}}) {
     const SynthCapture capture = Synthesize(Corrupted(seed, outlier_mm));
@@ -234,7 +234,7 @@ TEST(DataQuality, ASwapWithAMarkerAloneOnItsBodyIsFoundWhereTheFitFollowedIt) {
 }
 
 TEST(DataQuality, LongSwapsOfHandMarkersTheDefaultFitFollowedAreFound) {
-  // tools/bench_data_quality.sh's clip 5 with 1 s swaps: RWRA-RFIN and RWRB-RFIN overlap (three
+  // tools/bench/bench_data_quality.sh's clip 5 with 1 s swaps: RWRA-RFIN and RWRB-RFIN overlap (three
   // labels cycle for 0.1 s), and RFIN-LFIN are each alone on their body, so the fit follows both
   // part of the way and takes many of their samples for outliers.
   SynthOptions synth = Corrupted(5, 250);

@@ -1,11 +1,11 @@
-#include "core/fit_errors.h"
+#include "core/fit/fit_errors.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "core/synth.h"
+#include "core/synth/synth.h"
 #include "tests/core/fit_test_support.h"
 
 namespace wavefit::core {

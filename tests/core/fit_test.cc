@@ -1,4 +1,4 @@
-#include "core/fit.h"
+#include "core/fit/fit.h"
 
 #include <gtest/gtest.h>
 
@@ -9,9 +9,9 @@
 #include "core/io/c3d_reader.h"
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
-#include "core/adaptive_fit.h"
-#include "core/model_files.h"
-#include "core/synth.h"
+#include "core/fit/adaptive_fit.h"
+#include "core/fit/model_files.h"
+#include "core/synth/synth.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/core/fit_test_support.h"
 #include "tests/test_paths.h"

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "core/fit.h"
+#include "core/fit/fit.h"
 #include "core/io/marker_matching.h"
-#include "core/model_files.h"
-#include "core/synth.h"
-#include "core/trajectory.h"
+#include "core/fit/model_files.h"
+#include "core/synth/synth.h"
+#include "core/fit/trajectory.h"
 #include "kinematics/urdf_loader.h"
 #include "residuals/joint_soft_limit.h"
 #include "tests/test_paths.h"

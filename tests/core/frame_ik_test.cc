@@ -1,11 +1,11 @@
-#include "core/frame_ik.h"
+#include "core/fit/frame_ik.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "core/fit_errors.h"
-#include "core/synth.h"
+#include "core/fit/fit_errors.h"
+#include "core/synth/synth.h"
 #include "tests/core/fit_test_support.h"
 
 namespace wavefit::core {

@@ -1,4 +1,4 @@
-#include "core/initial_guess.h"
+#include "core/fit/initial_guess.h"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <cmath>
 #include <random>
 
-#include "core/model_files.h"
-#include "core/synth.h"
+#include "core/fit/model_files.h"
+#include "core/synth/synth.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/core/fit_test_support.h"
 #include "tests/test_paths.h"

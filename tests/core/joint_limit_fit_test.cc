@@ -8,10 +8,10 @@
 #include <regex>
 #include <sstream>
 
-#include "core/fit.h"
+#include "core/fit/fit.h"
 #include "core/io/marker_matching.h"
-#include "core/model_files.h"
-#include "core/synth.h"
+#include "core/fit/model_files.h"
+#include "core/synth/synth.h"
 #include "residuals/joint_velocity_limit.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/core/fit_test_support.h"

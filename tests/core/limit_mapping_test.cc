@@ -1,4 +1,4 @@
-#include "core/limit_mapping.h"
+#include "core/export/limit_mapping.h"
 
 #include <gtest/gtest.h>
 

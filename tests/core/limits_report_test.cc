@@ -1,4 +1,4 @@
-#include "core/limits_report.h"
+#include "core/analysis/limits_report.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "core/link_guess.h"
+#include "core/setup/link_guess.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
 #include "core/io/marker_set_table.h"
-#include "core/model_files.h"
-#include "core/synth.h"
+#include "core/fit/model_files.h"
+#include "core/synth/synth.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/test_paths.h"
 

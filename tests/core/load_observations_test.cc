@@ -1,4 +1,4 @@
-#include "core/load_observations.h"
+#include "core/fit/load_observations.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "core/io/marker_data.h"
-#include "core/model_files.h"
+#include "core/fit/model_files.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/test_paths.h"

@@ -1,4 +1,4 @@
-#include "core/marker_placement.h"
+#include "core/setup/marker_placement.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "core/io/marker_set_table.h"
-#include "core/model_files.h"
-#include "core/synth.h"
+#include "core/fit/model_files.h"
+#include "core/synth/synth.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/core/fit_test_support.h"
 #include "tests/test_paths.h"

@@ -1,4 +1,4 @@
-#include "core/model_files.h"
+#include "core/fit/model_files.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <random>
 
 #include "core/io/marker_matching.h"
-#include "core/load_observations.h"
+#include "core/fit/load_observations.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/scaling.h"

@@ -1,4 +1,4 @@
-#include "core/motion_export.h"
+#include "core/export/motion_export.h"
 
 #include <gtest/gtest.h>
 

@@ -1,11 +1,11 @@
-#include "core/osim_markers.h"
+#include "core/setup/osim_markers.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "core/io/marker_set_table.h"
-#include "core/model_files.h"
+#include "core/fit/model_files.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/test_paths.h"
 

@@ -1,15 +1,15 @@
-// The reweighted robust loss of the batch fit (core/internal/robust_weights.h), end to end on
+// The reweighted robust loss of the batch fit (core/fit/internal/robust_weights.h), end to end on
 // synthetic clips with known corruption, against the plain least squares of the same fit.
 
-#include "core/internal/robust_weights.h"
+#include "core/fit/internal/robust_weights.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
-#include "core/fit.h"
-#include "core/synth.h"
+#include "core/fit/fit.h"
+#include "core/synth/synth.h"
 #include "tests/core/fit_test_support.h"
 
 namespace wavefit::core {

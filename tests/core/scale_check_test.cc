@@ -1,8 +1,8 @@
-#include "core/scale_check.h"
+#include "core/setup/scale_check.h"
 
 #include <gtest/gtest.h>
 
-#include "core/synth.h"
+#include "core/synth/synth.h"
 #include "kinematics/scaling.h"
 #include "tests/core/fit_test_support.h"
 

@@ -1,4 +1,4 @@
-#include "core/internal/selected_inverse.h"
+#include "core/analysis/internal/selected_inverse.h"
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
-#include "core/self_check.h"
+#include "core/analysis/self_check.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
-#include "core/synth.h"
+#include "core/synth/synth.h"
 #include "tests/core/fit_test_support.h"
 
 namespace wavefit::core {

@@ -1,4 +1,4 @@
-#include "core/synth.h"
+#include "core/synth/synth.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -11,12 +11,13 @@
 #include <sstream>
 
 #include "core/io/trc.h"
-#include "core/model_files.h"
-#include "core/trajectory.h"
+#include "core/fit/model_files.h"
+#include "core/fit/trajectory.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/run_command.h"
 #include "tests/test_paths.h"
+#include "kinematics/limbs.h"
 
 namespace wavefit::core {
 namespace {
@@ -277,7 +278,7 @@ TEST(Synth, OcclusionGapsAreWhereTheJsonSaysAndNearTheExpectedFraction) {
 }
 
 TEST(Synth, LimbsOfThePerformerAreTheArmsAndLegs) {
-  const std::vector<SynthLimb> limbs = FindSynthLimbs(Performer());
+  const std::vector<kinematics::Limb> limbs = kinematics::FindLimbs(Performer());
   std::set<std::string> names;
   for (const auto& limb : limbs) names.insert(limb.name);
   EXPECT_EQ(names, (std::set<std::string>{"l_shoulder_1", "r_shoulder_1", "l_hip_1", "r_hip_1"}));
@@ -304,7 +305,7 @@ TEST(Synth, LimbDropoutRemovesExactlyThatLimbsMarkers) {
   std::set<std::string> limb_markers;
   for (const auto& name : dropout["markers"]) limb_markers.insert(name.get<std::string>());
   bool found = false;
-  for (const auto& limb : FindSynthLimbs(Performer())) {
+  for (const auto& limb : kinematics::FindLimbs(Performer())) {
     if (limb.name != dropout["limb"]) continue;
     found = true;
     std::set<std::string> expected;
@@ -502,7 +503,7 @@ TEST(Synth, LimbsOfTheShippedRobotsAreTwoArmsAndTwoLegs) {
     kinematics::Model model;
     std::string error;
     ASSERT_TRUE(kinematics::LoadUrdf(testing::SourcePath(path), &model, &error)) << error;
-    const std::vector<SynthLimb> limbs = FindSynthLimbs(model);
+    const std::vector<kinematics::Limb> limbs = kinematics::FindLimbs(model);
     ASSERT_EQ(limbs.size(), 4u) << path;
     for (const auto& limb : limbs) EXPECT_GE(limb.dofs.size(), 4u) << path << " " << limb.name;
     // A marker on each limb's top link and the root: synthesis works on any model.

@@ -1,6 +1,6 @@
-#include "core/trajectory.h"
+#include "core/fit/trajectory.h"
 
-#include "core/trajectory_json.h"
+#include "core/fit/trajectory_json.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "core/uncertainty.h"
+#include "core/analysis/uncertainty.h"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,9 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "core/synth.h"
+#include "core/synth/synth.h"
 #include "tests/core/fit_test_support.h"
+#include "kinematics/limbs.h"
 
 namespace wavefit::core {
 namespace {
@@ -68,7 +69,7 @@ TEST(ComputeUncertainty, TruthWithinTwoSigmaAtACalibratedRateAndSigmaGrowsInTheD
     const auto& dropout = description["dropouts"][0];
     const int start = dropout["start"], end = dropout["end"];
     std::vector<int> dofs;
-    for (const SynthLimb& limb : FindSynthLimbs(c.model)) {
+    for (const kinematics::Limb& limb : kinematics::FindLimbs(c.model)) {
       if (limb.name == dropout["limb"].get<std::string>()) dofs = limb.dofs;
     }
     ASSERT_FALSE(dofs.empty());

@@ -1,4 +1,4 @@
-#include "core/unitree_export.h"
+#include "core/export/unitree_export.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "core/view_data.h"
+#include "core/export/view_data.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "core/model_files.h"
+#include "core/fit/model_files.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/test_paths.h"

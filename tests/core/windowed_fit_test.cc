@@ -1,4 +1,4 @@
-#include "core/windowed_fit.h"
+#include "core/fit/windowed_fit.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/synth.h"
+#include "core/synth/synth.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/core/fit_test_support.h"

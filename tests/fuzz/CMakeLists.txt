@@ -14,10 +14,10 @@ foreach(name c3d trc marker_map marker_set trajectory_json manifest contact_sche
     set(deps wavefit::residuals)
   endif()
   if(name STREQUAL "trajectory_json")
-    if(NOT TARGET wavefit_core)
+    if(NOT TARGET wavefit_fit)
       continue()
     endif()
-    set(deps wavefit::core)
+    set(deps wavefit::fit)
   endif()
   wavefit_add_test(fuzz_${name}_regressions
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions_test.cc ${WAVEFIT_FUZZ_DIR}/${name}_fuzzer.cc

@@ -12,7 +12,7 @@
 #include <random>
 #include <thread>
 
-#include "core/model_files.h"
+#include "core/fit/model_files.h"
 #include "kinematics/so3.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/test_paths.h"

@@ -1,4 +1,4 @@
-// End-to-end tests of `wavefit model` (tools/commands/model_command.cc).
+// End-to-end tests of `wavefit model` (tools/cli/commands/model_command.cc).
 
 #include <gtest/gtest.h>
 

@@ -12,10 +12,10 @@ foreach(src ${WAVEFIT_TEST_SOURCES})
   endif()
 endforeach()
 
-# The command line's term registry, in process: the registrations of tools/terms/ with it.
-file(GLOB WAVEFIT_TERM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/terms/*.cc)
+# The command line's term registry, in process: the registrations of tools/cli/terms/ with it.
+file(GLOB WAVEFIT_TERM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/cli/terms/*.cc)
 wavefit_add_test(tools_term_registry_test
-  SOURCES term_registry_test.cc ${PROJECT_SOURCE_DIR}/tools/term_registry.cc ${WAVEFIT_TERM_SOURCES}
+  SOURCES term_registry_test.cc ${PROJECT_SOURCE_DIR}/tools/cli/term_registry.cc ${WAVEFIT_TERM_SOURCES}
   DEPS wavefit::residuals)
 
 # The public API from outside: install into a temporary prefix, build tools/examples/custom_term
@@ -27,7 +27,7 @@ if(NOT WAVEFIT_SANITIZE)
   set_tests_properties(tools_install_example_test PROPERTIES TIMEOUT 900)
 endif()
 
-# tools/compare_solvers.py and tools/plot_fit.py end to end on a tiny synthetic capture (about
+# tools/scripts/compare_solvers.py and tools/scripts/plot_fit.py end to end on a tiny synthetic capture (about
 # 30 s). Debian's python3 has python3-numpy and python3-matplotlib (tools/setup.sh); another
 # python3 first on PATH may not.
 if(TARGET wavefit)
@@ -49,7 +49,7 @@ if(TARGET wavefit)
   endif()
 endif()
 
-# tools/score_data_quality.py on hand-made reports (composed swaps, 3-label cycles): plain python3.
+# tools/scripts/score_data_quality.py on hand-made reports (composed swaps, 3-label cycles): plain python3.
 find_program(WAVEFIT_SCORER_PYTHON3 NAMES python3)
 if(WAVEFIT_SCORER_PYTHON3)
   add_test(NAME tools_score_data_quality_test

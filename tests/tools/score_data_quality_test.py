@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""tools/score_data_quality.py on hand-made synth.json / report.json pairs: two swaps of synth that
+"""tools/scripts/score_data_quality.py on hand-made synth.json / report.json pairs: two swaps of synth that
 overlap and share a marker (three labels cycle over the overlap), and reports that undo them, describe
 the cycle differently, or exchange labels that were right.
 
@@ -14,7 +14,7 @@ import tempfile
 import unittest
 
 SOURCE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-SCORER = os.path.join(SOURCE_DIR, "tools", "score_data_quality.py")
+SCORER = os.path.join(SOURCE_DIR, "tools", "scripts", "score_data_quality.py")
 FRAMES = 12
 
 # A and F exchanged over [2, 8), then B and F over [5, 11): over [5, 8) label A holds F's sample,

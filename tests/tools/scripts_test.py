@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""End-to-end test of tools/compare_solvers.py and tools/plot_fit.py on a tiny synthetic capture.
+"""End-to-end test of tools/scripts/compare_solvers.py and tools/scripts/plot_fit.py on a tiny synthetic capture.
 
 Run by ctest (tests/tools/CMakeLists.txt) with WAVEFIT_BIN_DIR set to the folder of the wavefit
 program; the source tree is found from this file's path. About 30 s on one core.
@@ -43,7 +43,7 @@ class ScriptsTest(unittest.TestCase):
             os.path.join(cls.synth, "markers.trc"), os.path.join(cls.synth, "truth.csv"),
             MODEL, MARKERSET)
         # Three runs: two that work (fast settings) and one that must fail (--degree=9).
-        cls.table = run([PYTHON, os.path.join(SOURCE_DIR, "tools", "compare_solvers.py"),
+        cls.table = run([PYTHON, os.path.join(SOURCE_DIR, "tools", "scripts", "compare_solvers.py"),
                          "--wavefit=" + WAVEFIT, "--out=" + cls.cmp, "--capture", capture,
                          "--flags=--max_rounds=2 --coarse_level=3 --max_level=5 --restarts=2",
                          "--set=method=wavelet, sequential, bspline --degree=9"])
@@ -106,7 +106,7 @@ class ScriptsTest(unittest.TestCase):
              "--restarts=2", "--out=" + os.path.join(self.dir, "coarse"),
              "--dump_jacobian=" + jacobian])
         figs = os.path.join(self.dir, "figs")
-        out = run([PYTHON, os.path.join(SOURCE_DIR, "tools", "plot_fit.py"), "--out=" + figs,
+        out = run([PYTHON, os.path.join(SOURCE_DIR, "tools", "scripts", "plot_fit.py"), "--out=" + figs,
                    "--wavefit=" + WAVEFIT, "--dof=l_elbow_flexion", "--basis=" + samples,
                    "--jacobian=" + jacobian, "--truth=" + os.path.join(self.synth, "truth.csv")]
                   + fits)
@@ -124,7 +124,7 @@ class ScriptsTest(unittest.TestCase):
     def test_plot_fit_rejects_an_unknown_dof(self):
         fits = [os.path.join(self.cmp, "runs", d) for d in os.listdir(os.path.join(self.cmp, "runs"))
                 if os.path.exists(os.path.join(self.cmp, "runs", d, "report.json"))]
-        proc = subprocess.run([PYTHON, os.path.join(SOURCE_DIR, "tools", "plot_fit.py"),
+        proc = subprocess.run([PYTHON, os.path.join(SOURCE_DIR, "tools", "scripts", "plot_fit.py"),
                                "--out=" + os.path.join(self.dir, "bad"), "--dof=no_such_joint",
                                fits[0]], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               universal_newlines=True, timeout=120)
@@ -147,7 +147,7 @@ class ScriptsTest(unittest.TestCase):
 
 
 class BenchTableTest(unittest.TestCase):
-    """tools/bench_table.py on Google Benchmark JSON written here (the benchmarks themselves are
+    """tools/bench/bench_table.py on Google Benchmark JSON written here (the benchmarks themselves are
     not built by the test build)."""
 
     def write(self, directory, name, benchmarks):
@@ -171,7 +171,7 @@ class BenchTableTest(unittest.TestCase):
             self.write(directory, "fit_04.json", [{"name": "fit/bspline/5s/60Hz/iterations:1/real_time",
                                                    "run_type": "iteration", "error_occurred": True,
                                                    "error_message": "no frame"}])
-            table = run([PYTHON, os.path.join(SOURCE_DIR, "tools", "bench_table.py"), directory])
+            table = run([PYTHON, os.path.join(SOURCE_DIR, "tools", "bench", "bench_table.py"), directory])
         self.assertIn("| BM_BasisLifted/8 | 60 ns | 4 |", table)
         self.assertIn("| fit/wavelet/5s/60Hz | 301 | 3.00 | 2.00 | 150 |", table)
         self.assertIn("| fit/bspline/5s/60Hz | failed: no frame", table)

@@ -1,4 +1,4 @@
-#include "tools/term_registry.h"
+#include "tools/cli/term_registry.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-# Google Benchmark programs (not run by ctest; tools/bench.sh runs them and prints one table).
+# Google Benchmark programs (not run by ctest; tools/bench/bench.sh runs them and prints one table).
 find_package(benchmark REQUIRED)
 foreach(name bench_basis bench_kinematics bench_fit)
   add_executable(${name} ${name}.cc)

@@ -2,7 +2,7 @@
 // 60 s at 60 and 120 Hz, each method, with wavefit's defaults (FitOptions()). The clip: smooth
 // random motion up to 1 Hz, one fast movement per 5 s, 1 mm noise, occlusion gaps (about 4 %
 // missing), seed 21. Counters: mocap frames per second of wall time, peak resident memory of the
-// process (run one case per process, as tools/bench.sh does, for a per-case peak), and accuracy
+// process (run one case per process, as tools/bench/bench.sh does, for a per-case peak), and accuracy
 // against the truth (joint RMS in degrees, marker RMS in mm) and smoothness (RMS jerk).
 //
 // Names: fit/<method>/<seconds>s/<rate>Hz, fitted as `wavefit fit` does (windows of 5 s with
@@ -21,12 +21,12 @@
 #include <string>
 #include <vector>
 
-#include "core/fit.h"
-#include "core/fit_report.h"
-#include "core/windowed_fit.h"
+#include "core/fit/fit.h"
+#include "core/pipeline/fit_report.h"
+#include "core/fit/windowed_fit.h"
 #include "core/io/marker_matching.h"
-#include "core/synth.h"
-#include "core/model_files.h"
+#include "core/synth/synth.h"
+#include "core/fit/model_files.h"
 #include "kinematics/urdf_loader.h"
 
 namespace wavefit {

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/model_files.h"
+#include "core/fit/model_files.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/urdf_loader.h"
 

@@ -26,12 +26,13 @@
 #include <string>
 #include <vector>
 
-#include "core/auto_lambda.h"
-#include "core/fit.h"
+#include "core/analysis/auto_lambda.h"
+#include "kinematics/limbs.h"
+#include "core/fit/fit.h"
 #include "core/io/marker_matching.h"
-#include "core/model_files.h"
-#include "core/synth.h"
-#include "core/uncertainty.h"
+#include "core/fit/model_files.h"
+#include "core/synth/synth.h"
+#include "core/analysis/uncertainty.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/urdf_loader.h"
 #include "residuals/joint_soft_limit.h"
@@ -466,7 +467,7 @@ void UncertaintyMode(const kinematics::Model& model) {
     const auto& dropout = description["dropouts"][0];
     const int start = dropout["start"], end = dropout["end"];
     std::vector<int> dofs;
-    for (const core::SynthLimb& limb : core::FindSynthLimbs(model)) {
+    for (const kinematics::Limb& limb : kinematics::FindLimbs(model)) {
       if (limb.name == dropout["limb"].get<std::string>()) dofs = limb.dofs;
     }
     double in_sum = 0, out_sum = 0;

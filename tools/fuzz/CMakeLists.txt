@@ -43,8 +43,8 @@ target_compile_options(wavefit_io_fuzz PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(wavefit_io_fuzz PUBLIC -fsanitize=address,undefined)
 
 file(GLOB WAVEFIT_FUZZ_BASIS_SOURCES CONFIGURE_DEPENDS ${WAVEFIT_FUZZ_ROOT}/basis/*.cc)
-add_library(wavefit_trajectory_fuzz STATIC ${WAVEFIT_FUZZ_BASIS_SOURCES} ${WAVEFIT_FUZZ_ROOT}/core/trajectory.cc
-  ${WAVEFIT_FUZZ_ROOT}/core/trajectory_json.cc)
+add_library(wavefit_trajectory_fuzz STATIC ${WAVEFIT_FUZZ_BASIS_SOURCES} ${WAVEFIT_FUZZ_ROOT}/core/fit/trajectory.cc
+  ${WAVEFIT_FUZZ_ROOT}/core/fit/trajectory_json.cc)
 target_link_libraries(wavefit_trajectory_fuzz PUBLIC wavefit_io_fuzz glog::glog PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(wavefit_trajectory_fuzz PRIVATE -fsanitize=fuzzer-no-link)
 
@@ -55,5 +55,5 @@ foreach(name c3d trc marker_map marker_set trajectory_json manifest contact_sche
   target_link_libraries(${name}_fuzzer PRIVATE wavefit_io_fuzz)
 endforeach()
 target_link_libraries(trajectory_json_fuzzer PRIVATE wavefit_trajectory_fuzz)
-target_sources(manifest_fuzzer PRIVATE ${WAVEFIT_FUZZ_ROOT}/tools/batch/manifest.cc)
+target_sources(manifest_fuzzer PRIVATE ${WAVEFIT_FUZZ_ROOT}/tools/cli/batch/manifest.cc)
 target_sources(contact_schedule_fuzzer PRIVATE ${WAVEFIT_FUZZ_ROOT}/residuals/contact_schedule.cc)

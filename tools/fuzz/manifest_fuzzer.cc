@@ -7,7 +7,7 @@
 #include <set>
 #include <string>
 
-#include "tools/batch/manifest.h"
+#include "tools/cli/batch/manifest.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* bytes, size_t size) {
   const std::string input(reinterpret_cast<const char*>(bytes), size);

@@ -10,7 +10,7 @@
 #include <typeinfo>
 #include <vector>
 
-#include "core/trajectory_json.h"
+#include "core/fit/trajectory_json.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* bytes, size_t size) {
   const std::string input(reinterpret_cast<const char*>(bytes), size);

@@ -2,12 +2,11 @@
 # Build tree: build/python is an importable package root (PYTHONPATH=build/python). Install: the
 # package goes to <prefix>/lib/python3.X/dist-packages/wavefit (Debian's site directory for
 # /usr/local and /usr), finding the wavefit libraries through its RPATH.
-pybind11_add_module(_wavefit NO_EXTRAS module.cc
-  ${PROJECT_SOURCE_DIR}/tools/term_registry.cc
-  ${PROJECT_SOURCE_DIR}/tools/field_names.cc ${WAVEFIT_TERM_SOURCES})
+file(GLOB WAVEFIT_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+pybind11_add_module(_wavefit NO_EXTRAS ${WAVEFIT_BINDING_SOURCES})
 target_compile_options(_wavefit PRIVATE ${WAVEFIT_WARNINGS})
 target_include_directories(_wavefit PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(_wavefit PRIVATE wavefit::core)
+target_link_libraries(_wavefit PRIVATE wavefit_cli)
 
 set(WAVEFIT_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python)
 set(WAVEFIT_PYTHON_INSTALL_DIR

@@ -19,8 +19,8 @@ if(WAVEFIT_NODE AND WAVEFIT_NPM)
     COMMAND ${WAVEFIT_NODE} ${WAVEFIT_VIEWER_DIR}/build.mjs ${WAVEFIT_VIEWER_SCRIPT_CC} ${WAVEFIT_VIEWER_SCRIPT_JS}
     DEPENDS ${WAVEFIT_VIEWER_MODULES} ${WAVEFIT_VIEWER_DIR}/build.mjs ${WAVEFIT_VIEWER_SOURCES}
     COMMENT "Bundling the viewer's script (esbuild)")
-  target_sources(wavefit PRIVATE ${WAVEFIT_VIEWER_SCRIPT_CC})
-  target_compile_definitions(wavefit PRIVATE WAVEFIT_VIEWER_SCRIPT)
+  target_sources(wavefit_cli PRIVATE ${WAVEFIT_VIEWER_SCRIPT_CC})
+  target_compile_definitions(wavefit_cli PRIVATE WAVEFIT_VIEWER_SCRIPT)
   set(WAVEFIT_HAVE_VIEWER ON CACHE INTERNAL "wavefit view has its script")
 else()
   message(WARNING "Node.js and npm not found: wavefit is built without the viewer's script "

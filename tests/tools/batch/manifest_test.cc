@@ -1,4 +1,4 @@
-#include "tools/batch/manifest.h"
+#include "tools/cli/batch/manifest.h"
 
 #include <gtest/gtest.h>
 

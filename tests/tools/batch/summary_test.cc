@@ -1,4 +1,4 @@
-#include "tools/batch/summary.h"
+#include "tools/cli/batch/summary.h"
 
 #include <gtest/gtest.h>
 

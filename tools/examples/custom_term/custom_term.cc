@@ -11,9 +11,9 @@
 #include <memory>
 #include <string>
 
-#include "core/fit.h"
-#include "core/model_files.h"
-#include "core/load_observations.h"
+#include "core/fit/fit.h"
+#include "core/fit/model_files.h"
+#include "core/fit/load_observations.h"
 
 namespace {
 

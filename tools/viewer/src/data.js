@@ -1,5 +1,5 @@
 // The page's data, apart from any drawing: reading the JSON that `wavefit view` embeds
-// (core/view_data.h describes it), mapping times to frames, the URL hash state and the
+// (core/export/view_data.h describes it), mapping times to frames, the URL hash state and the
 // timeline's events. Plain functions, so node's test runner checks them without a browser.
 
 export const CAMERAS = ['iso', 'front', 'side', 'top'];
