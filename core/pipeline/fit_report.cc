@@ -203,52 +203,57 @@ nlohmann::json OptionsJson(const FitOptions& options,
   return json;
 }
 
-}  // namespace
+// The trajectory on the output grid (positions, velocities, accelerations), limit-mapped when
+// asked, with the maps used (identity otherwise).
+struct OutputSamples {
+  std::vector<double> times;
+  Eigen::MatrixXd q[3];
+  std::vector<DofAffineMap> maps;
+};
 
-bool WriteFitOutputs(const kinematics::Model& model,
-                     const Observations& observations,
-                     const FitOptions& options,
-                     const FitResult& result,
-                     const std::vector<WindowSummary>& window_summaries,
-                     const FitOutputOptions& output,
-                     FitErrors* errors_out,
-                     std::string* error) {
-  if (!io::MakeDirectories(output.directory, error)) return false;
-  const std::string dir = output.directory + "/";
-  const Trajectory& trajectory = *result.trajectory;
-  const std::vector<double> times = OutputTimes(observations, output.output_rate);
-  const char* kNames[] = {"trajectory.csv", "trajectory_vel.csv", "trajectory_acc.csv"};
-  Eigen::MatrixXd samples[3];
-  for (int derivative = 0; derivative <= 2; ++derivative) samples[derivative] = trajectory.Evaluate(times, derivative);
-  std::vector<DofAffineMap> maps(model.num_dofs());
+OutputSamples SampleOutputs(const kinematics::Model& model, const Observations& observations,
+                            const Trajectory& trajectory, const FitOutputOptions& output) {
+  OutputSamples s;
+  s.times = OutputTimes(observations, output.output_rate);
+  for (int derivative = 0; derivative <= 2; ++derivative) s.q[derivative] = trajectory.Evaluate(s.times, derivative);
+  s.maps.resize(model.num_dofs());
   if (output.limit_mapping == LimitMapping::kScale) {
-    maps = ComputeLimitMapping(model, samples[0]);
-    for (int derivative = 0; derivative <= 2; ++derivative) ApplyLimitMapping(model, maps, derivative, &samples[derivative]);
+    s.maps = ComputeLimitMapping(model, s.q[0]);
+    for (int derivative = 0; derivative <= 2; ++derivative) ApplyLimitMapping(model, s.maps, derivative, &s.q[derivative]);
   }
+  return s;
+}
+
+// trajectory*.csv, the exports, coefficients.json and trajectory_std.csv.
+bool WriteTrajectoryFiles(const kinematics::Model& model, const Observations& observations,
+                          const Trajectory& trajectory, const OutputSamples& s, const FitOutputOptions& output,
+                          std::string* error) {
+  const std::string dir = output.directory + "/";
+  const char* kNames[] = {"trajectory.csv", "trajectory_vel.csv", "trajectory_acc.csv"};
   for (int derivative = 0; derivative <= 2; ++derivative) {
-    if (!WriteTrajectoryCsv(dir + kNames[derivative], model.dof_names(), times, samples[derivative], error)) {
+    if (!WriteTrajectoryCsv(dir + kNames[derivative], model.dof_names(), s.times, s.q[derivative], error)) {
       return false;
     }
   }
   const double rate = output.output_rate > 0 ? output.output_rate : observations.rate;
-  if (!WriteExports(output.directory, model, times, rate, samples[0], samples[1], output.exports, error)) return false;
+  if (!WriteExports(output.directory, model, s.times, rate, s.q[0], s.q[1], output.exports, error)) return false;
   if (!WriteTrajectoryJson(trajectory, dir + "coefficients.json", error)) return false;
-  if (output.uncertainty != nullptr) {
-    if (output.uncertainty->times != times) {
-      *error = dir + "trajectory_std.csv: the uncertainty is not on the output times";
-      return false;
-    }
-    // The limit mapping scales each DOF affinely: sigma scales with it.
-    Eigen::MatrixXd sigma = output.uncertainty->sigma;
-    for (int dof = 0; dof < model.num_dofs(); ++dof) sigma.col(dof) *= std::abs(maps[dof].scale);
-    if (!WriteTrajectoryCsv(dir + "trajectory_std.csv", model.dof_names(), times, sigma, error)) return false;
+  if (output.uncertainty == nullptr) return true;
+  if (output.uncertainty->times != s.times) {
+    *error = dir + "trajectory_std.csv: the uncertainty is not on the output times";
+    return false;
   }
+  // The limit mapping scales each DOF affinely: sigma scales with it.
+  Eigen::MatrixXd sigma = output.uncertainty->sigma;
+  for (int dof = 0; dof < model.num_dofs(); ++dof) sigma.col(dof) *= std::abs(s.maps[dof].scale);
+  return WriteTrajectoryCsv(dir + "trajectory_std.csv", model.dof_names(), s.times, sigma, error);
+}
 
-  // The model's markers along the fitted trajectory, on the frame times.
-  const Eigen::MatrixXd q = trajectory.Evaluate(observations.times, 0);
-  const FitErrors errors = ComputeFitErrors(model, observations, q);
+// The model's markers along the fitted trajectory `q`, on the frame times.
+bool WriteFittedMarkers(const kinematics::Model& model, const Observations& observations, const Eigen::MatrixXd& q,
+                        const std::string& path, std::string* error) {
   io::MarkerData fitted;
-  fitted.source = dir + "markers_fit.trc";
+  fitted.source = path;
   fitted.source_units = "m";
   fitted.rate = observations.rate;
   fitted.start_time = observations.start_time();
@@ -261,80 +266,88 @@ bool WriteFitOutputs(const kinematics::Model& model,
       fitted.visible.push_back(1);
     }
   }
-  if (!io::WriteTrc(dir + "markers_fit.trc", fitted, error)) return false;
+  return io::WriteTrc(path, fitted, error);
+}
 
-  nlohmann::json report;
-  report["method"] = MethodName(options.method);
-  report["markers_file"] = output.markers_path;
-  report["model_file"] = output.model_path;
-  report["markerset_file"] = output.markerset_path;
-  if (!output.options_hash.empty()) report["options_hash"] = output.options_hash;
-  report["frames"] = observations.num_frames();
-  report["frame_rate_hz"] = observations.rate;
-  report["start_time_s"] = observations.start_time();
-  report["duration_s"] = observations.duration();
-  report["dofs"] = model.num_dofs();
-  report["model_markers"] = model.markers().size();
-  report["observations"] = errors.observations;
+// The clip, the errors and the solve: report.json's top-level figures.
+void AddFitFigures(const kinematics::Model& model, const Observations& observations, const FitResult& result,
+                   const FitErrors& errors, nlohmann::json* report) {
+  nlohmann::json& r = *report;
+  r["frames"] = observations.num_frames();
+  r["frame_rate_hz"] = observations.rate;
+  r["start_time_s"] = observations.start_time();
+  r["duration_s"] = observations.duration();
+  r["dofs"] = model.num_dofs();
+  r["model_markers"] = model.markers().size();
+  r["observations"] = errors.observations;
   const double possible = static_cast<double>(observations.num_frames()) * model.markers().size();
-  report["missing_fraction"] = possible > 0 ? 1.0 - errors.observations / possible : 0.0;
-  report["marker_rms_m"] = errors.marker_rms_m;
-  report["max_error_m"] = errors.max_error_m;
-  report["per_frame_error_m"] = errors.per_frame_error_m;
-  report["per_frame_rms_m"] = errors.per_frame_rms_m;
+  r["missing_fraction"] = possible > 0 ? 1.0 - errors.observations / possible : 0.0;
+  r["marker_rms_m"] = errors.marker_rms_m;
+  r["max_error_m"] = errors.max_error_m;
+  r["per_frame_error_m"] = errors.per_frame_error_m;
+  r["per_frame_rms_m"] = errors.per_frame_rms_m;
   nlohmann::json per_marker = nlohmann::json::object();
   for (size_t j = 0; j < model.markers().size(); ++j) {
     per_marker[model.markers()[j].name] = NumberOrNull(errors.per_marker_rms_m[j]);
   }
-  report["per_marker_rms_m"] = per_marker;
-  report["rms_jerk_rad_s3"] = RmsJerk(trajectory, observations.rate);
-  report["tolerance_m"] = result.tolerance_m;
-  nlohmann::json rounds = nlohmann::json::array();
-  for (const RoundSummary& round : result.rounds) {
-    rounds.push_back({{"round", round.round},
-                      {"functions_per_level", round.functions_per_level},
-                      {"functions", round.num_functions},
-                      {"added", round.added},
-                      {"removed", round.removed},
-                      {"cost", round.cost},
-                      {"marker_rms_m", round.marker_rms_m},
-                      {"iterations", round.iterations},
-                      {"termination", round.termination},
-                      {"seconds", round.seconds}});
-  }
-  report["rounds"] = rounds;
-  report["best_round"] = result.best_round;
-  // Windowed fits (core/fit/windowed_fit.h): rounds above are every window's, in order.
-  nlohmann::json windows = nlohmann::json::array();
-  for (const WindowSummary& window : window_summaries) {
-    windows.push_back({{"window", window.index},
-                       {"first_frame", window.first_frame},
-                       {"last_frame", window.last_frame},
-                       {"start_time_s", window.start_time},
-                       {"end_time_s", window.end_time},
-                       {"rounds", window.rounds},
-                       {"iterations", window.iterations},
-                       {"functions", window.functions},
-                       {"marker_rms_m", window.marker_rms_m},
-                       {"seconds", window.seconds}});
-  }
-  report["windows"] = windows;
-  report["iterations"] = result.iterations;
-  report["termination"] = result.termination;
-  report["final_cost"] = result.final_cost;
-  report["solver_seconds"] = result.solver_seconds;
-  report["total_seconds"] = result.total_seconds;
-  report["underdetermined_frames"] = result.underdetermined_frames;
-  report["options"] = OptionsJson(options, output.option_values);
+  r["per_marker_rms_m"] = per_marker;
+  r["rms_jerk_rad_s3"] = RmsJerk(*result.trajectory, observations.rate);
+  r["tolerance_m"] = result.tolerance_m;
+  r["best_round"] = result.best_round;
+  r["iterations"] = result.iterations;
+  r["termination"] = result.termination;
+  r["final_cost"] = result.final_cost;
+  r["solver_seconds"] = result.solver_seconds;
+  r["total_seconds"] = result.total_seconds;
+  r["underdetermined_frames"] = result.underdetermined_frames;
   nlohmann::json term_parameters = nlohmann::json::object();
   for (const auto& [name, values] : result.term_parameters) term_parameters[name] = values;
-  report["term_parameters"] = term_parameters;
-  const LimitsReport limits = ComputeLimitsReport(model, samples[0], samples[1], samples[2]);
-  nlohmann::json limit_joints = nlohmann::json::object();
+  r["term_parameters"] = term_parameters;
+}
+
+nlohmann::json RoundsJson(const std::vector<RoundSummary>& rounds) {
+  nlohmann::json json = nlohmann::json::array();
+  for (const RoundSummary& round : rounds) {
+    json.push_back({{"round", round.round},
+                    {"functions_per_level", round.functions_per_level},
+                    {"functions", round.num_functions},
+                    {"added", round.added},
+                    {"removed", round.removed},
+                    {"cost", round.cost},
+                    {"marker_rms_m", round.marker_rms_m},
+                    {"iterations", round.iterations},
+                    {"termination", round.termination},
+                    {"seconds", round.seconds}});
+  }
+  return json;
+}
+
+// Windowed fits (core/fit/windowed_fit.h): the rounds are every window's, in order.
+nlohmann::json WindowsJson(const std::vector<WindowSummary>& window_summaries) {
+  nlohmann::json json = nlohmann::json::array();
+  for (const WindowSummary& window : window_summaries) {
+    json.push_back({{"window", window.index},
+                    {"first_frame", window.first_frame},
+                    {"last_frame", window.last_frame},
+                    {"start_time_s", window.start_time},
+                    {"end_time_s", window.end_time},
+                    {"rounds", window.rounds},
+                    {"iterations", window.iterations},
+                    {"functions", window.functions},
+                    {"marker_rms_m", window.marker_rms_m},
+                    {"seconds", window.seconds}});
+  }
+  return json;
+}
+
+nlohmann::json LimitsJson(const kinematics::Model& model, const Observations& observations, const OutputSamples& s,
+                          const Eigen::MatrixXd& q, const FitOutputOptions& output) {
+  const LimitsReport limits = ComputeLimitsReport(model, s.q[0], s.q[1], s.q[2]);
+  nlohmann::json joints = nlohmann::json::object();
   for (size_t i = 0; i < limits.joints.size(); ++i) {
     const JointLimitStats& joint = limits.joints[i];
-    const DofAffineMap& map = maps[6 + i];
-    limit_joints[joint.name] = {
+    const DofAffineMap& map = s.maps[6 + i];
+    joints[joint.name] = {
         {"min_position", joint.min_position},
         {"max_position", joint.max_position},
         {"max_abs_velocity", joint.max_abs_velocity},
@@ -349,30 +362,61 @@ bool WriteFitOutputs(const kinematics::Model& model,
         {"mapping_scale", map.scale},
         {"mapping_offset", map.offset}};
   }
-  // The marker error of the mapped trajectory (the fit's own error is marker_rms_m above).
+  // The marker error of the mapped trajectory (the fit's own error is marker_rms_m).
   nlohmann::json mapped_rms(nullptr), mapped_max(nullptr);
   if (output.limit_mapping != LimitMapping::kNone && observations.num_frames() >= 2) {
     Eigen::MatrixXd frames_q = q;
-    ApplyLimitMapping(model, maps, 0, &frames_q);
+    ApplyLimitMapping(model, s.maps, 0, &frames_q);
     const FitErrors mapped = ComputeFitErrors(model, observations, frames_q);
     mapped_rms = mapped.marker_rms_m;
     mapped_max = mapped.max_error_m;
   }
-  report["limits"] = {{"rate_hz", output.output_rate > 0 ? output.output_rate : observations.rate},
-                      {"samples", times.size()},
-                      {"mapping", LimitMappingName(output.limit_mapping)},
-                      {"mapped_marker_rms_m", mapped_rms},
-                      {"mapped_max_error_m", mapped_max},
-                      {"units", "rad, rad/s, rad/s^2 (m, m/s, m/s^2 for prismatic joints)"},
-                      {"position_violations", limits.position_violations},
-                      {"worst_position_violation", limits.worst_position_violation},
-                      {"worst_joint", limits.worst_joint},
-                      {"velocity_violations", limits.velocity_violations},
-                      {"joints", limit_joints}};
+  return {{"rate_hz", output.output_rate > 0 ? output.output_rate : observations.rate},
+          {"samples", s.times.size()},
+          {"mapping", LimitMappingName(output.limit_mapping)},
+          {"mapped_marker_rms_m", mapped_rms},
+          {"mapped_max_error_m", mapped_max},
+          {"units", "rad, rad/s, rad/s^2 (m, m/s, m/s^2 for prismatic joints)"},
+          {"position_violations", limits.position_violations},
+          {"worst_position_violation", limits.worst_position_violation},
+          {"worst_joint", limits.worst_joint},
+          {"velocity_violations", limits.velocity_violations},
+          {"joints", joints}};
+}
+
+}  // namespace
+
+bool WriteFitOutputs(const kinematics::Model& model,
+                     const Observations& observations,
+                     const FitOptions& options,
+                     const FitResult& result,
+                     const std::vector<WindowSummary>& window_summaries,
+                     const FitOutputOptions& output,
+                     FitErrors* errors_out,
+                     std::string* error) {
+  if (!io::MakeDirectories(output.directory, error)) return false;
+  const std::string dir = output.directory + "/";
+  const OutputSamples samples = SampleOutputs(model, observations, *result.trajectory, output);
+  if (!WriteTrajectoryFiles(model, observations, *result.trajectory, samples, output, error)) return false;
+  const Eigen::MatrixXd q = result.trajectory->Evaluate(observations.times, 0);
+  const FitErrors errors = ComputeFitErrors(model, observations, q);
+  if (!WriteFittedMarkers(model, observations, q, dir + "markers_fit.trc", error)) return false;
+
+  nlohmann::json report;
+  report["method"] = MethodName(options.method);
+  report["markers_file"] = output.markers_path;
+  report["model_file"] = output.model_path;
+  report["markerset_file"] = output.markerset_path;
+  if (!output.options_hash.empty()) report["options_hash"] = output.options_hash;
+  AddFitFigures(model, observations, result, errors, &report);
+  report["rounds"] = RoundsJson(result.rounds);
+  report["windows"] = WindowsJson(window_summaries);
+  report["options"] = OptionsJson(options, output.option_values);
+  report["limits"] = LimitsJson(model, observations, samples, q, output);
   AddTrustSections(model, output, &report);
   report["data_quality"] = DataQualityJson(
       model, observations, output.data_quality != nullptr ? *output.data_quality : AnalyseDataQuality(model, observations, q));
-  report["physics"] = PhysicsReportJson(model, observations, options, result, q, samples);
+  report["physics"] = PhysicsReportJson(model, observations, options, result, q, samples.q);
   if (errors_out != nullptr) *errors_out = errors;
   return io::WriteFileAtomically(dir + "report.json", report.dump(1) + "\n", error);
 }

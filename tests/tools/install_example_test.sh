@@ -26,3 +26,12 @@ fi
 # The uncalibrated performer fits this clip at about 30 mm; a broken term or fit is far off.
 rms=${BASH_REMATCH[1]}
 awk -v r="$rms" 'BEGIN { exit !(r > 20 && r < 40) }' || { echo "marker RMS $rms mm is not near 30 mm"; exit 1; }
+# An application with a term of its own needs the fit library alone: not the analyses (CHOLMOD)
+# nor the exporters.
+needed=$(readelf -d "$tmp/build/custom_term" | grep NEEDED || true)
+echo "$needed"
+if echo "$needed" | grep -qE "libwavefit_(analysis|export|setup|synth|pipeline)|libcholmod"; then
+  echo "custom_term links more than the fit library"
+  exit 1
+fi
+echo "$needed" | grep -q "libwavefit_fit" || { echo "custom_term does not link libwavefit_fit"; exit 1; }
