@@ -13,6 +13,7 @@ add_subdirectory(kinematics)
 add_subdirectory(residuals)
 add_subdirectory(core)
 add_subdirectory(tools)
+add_subdirectory(replay)
 add_subdirectory(fuzz)
 
 # The Python bindings' pytest suite, when the module is built (tools/python/).

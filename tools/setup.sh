@@ -7,6 +7,8 @@ WAVEFIT_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev liburdfdom-dev nlohmann-json3-dev
   # zlib's crc32 for the .npz export (core/io/npz_writer.h).
   zlib1g-dev
+  # MuJoCo 2.2 for `wavefit replay` (tools/replay/).
+  libmujoco-dev
   python3 python3-numpy python3-matplotlib
   # The Python bindings (tools/python/) and their tests.
   pybind11-dev python3-dev python3-pytest
