@@ -1,6 +1,7 @@
 # wavefit replay: the npz reader, the MJCF pre-pass and the replay in process, and the command
 # as a subprocess.
 if(TARGET wavefit_replay)
+  find_package(ZLIB REQUIRED)  # the npz test writes a deflate member itself
   file(GLOB WAVEFIT_REPLAY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
   foreach(src ${WAVEFIT_REPLAY_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
