@@ -12,7 +12,8 @@
 namespace wavefit::io {
 namespace {
 
-constexpr std::uint32_t kLocalHeader = 0x04034b50, kCentralHeader = 0x02014b50, kEndRecord = 0x06054b50;
+constexpr std::uint32_t kLocalHeader = 0x04034b50, kCentralHeader = 0x02014b50,
+                        kEndRecord = 0x06054b50;
 constexpr std::uint32_t kZip64Locator = 0x07064b50, kZip64EndRecord = 0x06064b50;
 // Far more than any motion file; keeps a corrupt size field from asking for an absurd buffer
 // (and within the 32-bit counts of a single zlib call).
@@ -52,7 +53,8 @@ struct Dtype {
 
 bool ParseDtype(const std::string& descr, Dtype* dtype) {
   size_t at = 0;
-  if (!descr.empty() && (descr[0] == '<' || descr[0] == '>' || descr[0] == '|' || descr[0] == '=')) {
+  if (!descr.empty() &&
+      (descr[0] == '<' || descr[0] == '>' || descr[0] == '|' || descr[0] == '=')) {
     dtype->order = descr[0] == '>' ? '>' : '<';
     at = 1;
   }
@@ -67,13 +69,18 @@ bool ParseDtype(const std::string& descr, Dtype* dtype) {
   const std::int64_t n = dtype->count;
   dtype->itemsize = dtype->kind == 'U' ? 4 * n : n;
   switch (dtype->kind) {
-    case 'f': return n == 4 || n == 8;
+    case 'f':
+      return n == 4 || n == 8;
     case 'i':
-    case 'u': return n == 1 || n == 2 || n == 4 || n == 8;
-    case 'b': return n == 1;
+    case 'u':
+      return n == 1 || n == 2 || n == 4 || n == 8;
+    case 'b':
+      return n == 1;
     case 'U':
-    case 'S': return true;
-    default: return false;
+    case 'S':
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -102,11 +109,15 @@ bool ParseHeaderDict(const std::string& dict, NpyArray* array, bool* fortran, st
   array->descr = dict.substr(at + 1, end - at - 1);
   at = FindValue(dict, "fortran_order");
   if (at == std::string::npos) return Bad(what, "header has no 'fortran_order'");
-  if (dict.compare(at, 4, "True") == 0) *fortran = true;
-  else if (dict.compare(at, 5, "False") == 0) *fortran = false;
-  else return Bad(what, "header's 'fortran_order' is neither True nor False");
+  if (dict.compare(at, 4, "True") == 0)
+    *fortran = true;
+  else if (dict.compare(at, 5, "False") == 0)
+    *fortran = false;
+  else
+    return Bad(what, "header's 'fortran_order' is neither True nor False");
   at = FindValue(dict, "shape");
-  if (at == std::string::npos || at >= dict.size() || dict[at] != '(') return Bad(what, "header has no 'shape' tuple");
+  if (at == std::string::npos || at >= dict.size() || dict[at] != '(')
+    return Bad(what, "header has no 'shape' tuple");
   array->shape.clear();
   for (++at; at < dict.size() && dict[at] != ')';) {
     if (dict[at] == ' ' || dict[at] == ',') {
@@ -116,7 +127,8 @@ bool ParseHeaderDict(const std::string& dict, NpyArray* array, bool* fortran, st
     if (dict[at] < '0' || dict[at] > '9') return Bad(what, "header's 'shape' holds a non-integer");
     std::int64_t extent = 0;
     for (; at < dict.size() && dict[at] >= '0' && dict[at] <= '9'; ++at) {
-      if (extent > (std::numeric_limits<std::int64_t>::max() - 9) / 10) return Bad(what, "shape too large");
+      if (extent > (std::numeric_limits<std::int64_t>::max() - 9) / 10)
+        return Bad(what, "shape too large");
       extent = extent * 10 + (dict[at] - '0');
     }
     array->shape.push_back(extent);
@@ -127,7 +139,9 @@ bool ParseHeaderDict(const std::string& dict, NpyArray* array, bool* fortran, st
 
 // C-order bytes of a Fortran-order array: walks the C-order multi-index, adding the Fortran
 // stride of each axis.
-std::string FortranToC(const std::string& data, const std::vector<std::int64_t>& shape, std::int64_t itemsize) {
+std::string FortranToC(const std::string& data,
+                       const std::vector<std::int64_t>& shape,
+                       std::int64_t itemsize) {
   const size_t n = shape.size();
   std::vector<std::int64_t> index(n, 0), stride(n, 1);
   for (size_t k = 1; k < n; ++k) stride[k] = stride[k - 1] * shape[k - 1];
@@ -182,11 +196,15 @@ bool ReadZip64Extra(const Bytes& b, std::uint64_t at, std::uint64_t length, Memb
     }
     at += size;
   }
-  return m->uncompressed != 0xffffffffu && m->compressed != 0xffffffffu && m->local_offset != 0xffffffffu;
+  return m->uncompressed != 0xffffffffu && m->compressed != 0xffffffffu &&
+         m->local_offset != 0xffffffffu;
 }
 
 // The central directory's offset and entry count, from the end record (or its Zip64 version).
-bool FindCentralDirectory(const Bytes& b, std::uint64_t* offset, std::uint64_t* entries, std::string* what) {
+bool FindCentralDirectory(const Bytes& b,
+                          std::uint64_t* offset,
+                          std::uint64_t* entries,
+                          std::string* what) {
   const std::uint64_t size = b.s.size();
   if (size < 22) return Bad(what, "too short for a zip file (truncated?)");
   std::uint64_t end = size - 22;
@@ -199,13 +217,16 @@ bool FindCentralDirectory(const Bytes& b, std::uint64_t* offset, std::uint64_t* 
   const std::uint64_t cd_size = b.Get(end + 12, 4);
   *offset = b.Get(end + 16, 4);
   if (*entries == 0xffff || cd_size == 0xffffffffu || *offset == 0xffffffffu) {
-    if (end < 20 || b.Get(end - 20, 4) != kZip64Locator) return Bad(what, "Zip64 end record locator missing");
+    if (end < 20 || b.Get(end - 20, 4) != kZip64Locator)
+      return Bad(what, "Zip64 end record locator missing");
     const std::uint64_t at = b.Get(end - 12, 8);
-    if (!b.Has(at, 56) || b.Get(at, 4) != kZip64EndRecord) return Bad(what, "Zip64 end record missing or truncated");
+    if (!b.Has(at, 56) || b.Get(at, 4) != kZip64EndRecord)
+      return Bad(what, "Zip64 end record missing or truncated");
     *entries = b.Get(at + 32, 8);
     *offset = b.Get(at + 48, 8);
   }
-  if (!b.Has(*offset, 0)) return Bad(what, "central directory lies past the end of the file (truncated?)");
+  if (!b.Has(*offset, 0))
+    return Bad(what, "central directory lies past the end of the file (truncated?)");
   return true;
 }
 
@@ -213,16 +234,19 @@ bool ReadCentralDirectory(const Bytes& b, std::vector<Member>* members, std::str
   std::uint64_t at = 0, entries = 0;
   if (!FindCentralDirectory(b, &at, &entries, what)) return false;
   for (std::uint64_t i = 0; i < entries; ++i) {
-    if (!b.Has(at, 46) || b.Get(at, 4) != kCentralHeader) return Bad(what, "corrupt central directory");
+    if (!b.Has(at, 46) || b.Get(at, 4) != kCentralHeader)
+      return Bad(what, "corrupt central directory");
     Member m;
     if (b.Get(at + 8, 2) & 1) return Bad(what, "encrypted members are not supported");
     m.method = static_cast<int>(b.Get(at + 10, 2));
     m.crc = static_cast<std::uint32_t>(b.Get(at + 16, 4));
     m.compressed = b.Get(at + 20, 4);
     m.uncompressed = b.Get(at + 24, 4);
-    const std::uint64_t name_length = b.Get(at + 28, 2), extra = b.Get(at + 30, 2), comment = b.Get(at + 32, 2);
+    const std::uint64_t name_length = b.Get(at + 28, 2), extra = b.Get(at + 30, 2),
+                        comment = b.Get(at + 32, 2);
     m.local_offset = b.Get(at + 42, 4);
-    if (!b.Has(at + 46, name_length + extra + comment)) return Bad(what, "corrupt central directory");
+    if (!b.Has(at + 46, name_length + extra + comment))
+      return Bad(what, "corrupt central directory");
     m.name = b.s.substr(at + 46, name_length);
     if (!ReadZip64Extra(b, at + 46 + name_length, extra, &m)) {
       return Bad(what, "member '" + m.name + "': corrupt Zip64 extra field");
@@ -239,16 +263,21 @@ bool ExtractMember(const Bytes& b, const Member& m, std::string* data, std::stri
   if (!b.Has(m.local_offset, 30) || b.Get(m.local_offset, 4) != kLocalHeader) {
     return Bad(what, prefix + "local header missing (truncated or corrupt)");
   }
-  const std::uint64_t start = m.local_offset + 30 + b.Get(m.local_offset + 26, 2) + b.Get(m.local_offset + 28, 2);
-  if (!b.Has(start, m.compressed)) return Bad(what, prefix + "data runs past the end of the file (truncated)");
-  if (m.uncompressed > kMaxMemberBytes || m.compressed > kMaxMemberBytes) return Bad(what, prefix + "too large");
+  const std::uint64_t start =
+      m.local_offset + 30 + b.Get(m.local_offset + 26, 2) + b.Get(m.local_offset + 28, 2);
+  if (!b.Has(start, m.compressed))
+    return Bad(what, prefix + "data runs past the end of the file (truncated)");
+  if (m.uncompressed > kMaxMemberBytes || m.compressed > kMaxMemberBytes)
+    return Bad(what, prefix + "too large");
   if (m.method == 0) {
     if (m.compressed != m.uncompressed) return Bad(what, prefix + "stored sizes disagree");
     data->assign(b.s, start, m.compressed);
   } else if (m.method == 8) {
     if (!Inflate(b.s, start, m, data)) return Bad(what, prefix + "corrupt deflate data");
   } else {
-    return Bad(what, prefix + "compression method " + std::to_string(m.method) + " (only stored and deflate)");
+    return Bad(
+        what,
+        prefix + "compression method " + std::to_string(m.method) + " (only stored and deflate)");
   }
   const std::uint32_t crc = static_cast<std::uint32_t>(
       crc32_z(crc32_z(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(data->data()), data->size()));
@@ -292,14 +321,20 @@ std::int64_t NpyNumElements(const NpyArray& array) {
   return n;
 }
 
-bool ParseNpy(const std::string& bytes, const std::string& source, NpyArray* array, std::string* error) {
+bool ParseNpy(const std::string& bytes,
+              const std::string& source,
+              NpyArray* array,
+              std::string* error) {
   const Bytes b{bytes};
-  if (!b.Has(0, 10) || bytes.compare(0, 6, "\x93NUMPY") != 0) return Bad(error, source + ": not a .npy array");
+  if (!b.Has(0, 10) || bytes.compare(0, 6, "\x93NUMPY") != 0)
+    return Bad(error, source + ": not a .npy array");
   const int major = static_cast<unsigned char>(bytes[6]);
-  if (major < 1 || major > 3) return Bad(error, source + ": unsupported .npy version " + std::to_string(major));
+  if (major < 1 || major > 3)
+    return Bad(error, source + ": unsupported .npy version " + std::to_string(major));
   const std::uint64_t length_bytes = major == 1 ? 2 : 4;
   if (!b.Has(8, length_bytes)) return Bad(error, source + ": truncated .npy header");
-  const std::uint64_t header_length = b.Get(8, static_cast<int>(length_bytes)), start = 8 + length_bytes;
+  const std::uint64_t header_length = b.Get(8, static_cast<int>(length_bytes)),
+                      start = 8 + length_bytes;
   if (!b.Has(start, header_length)) return Bad(error, source + ": truncated .npy header");
   bool fortran = false;
   std::string what;
@@ -307,25 +342,32 @@ bool ParseNpy(const std::string& bytes, const std::string& source, NpyArray* arr
     return Bad(error, source + ": " + what);
   }
   Dtype dtype;
-  if (!ParseDtype(array->descr, &dtype)) return Bad(error, source + ": unsupported dtype '" + array->descr + "'");
+  if (!ParseDtype(array->descr, &dtype))
+    return Bad(error, source + ": unsupported dtype '" + array->descr + "'");
   std::uint64_t expected = static_cast<std::uint64_t>(dtype.itemsize);
   for (std::int64_t extent : array->shape) {
-    if (extent != 0 && expected > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(extent)) {
+    if (extent != 0 &&
+        expected > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(extent)) {
       return Bad(error, source + ": shape too large");
     }
     expected *= static_cast<std::uint64_t>(extent);
   }
   const std::uint64_t have = bytes.size() - start - header_length;
   if (have != expected) {
-    return Bad(error, source + ": " + std::to_string(have) + " data bytes for a shape needing " + std::to_string(expected) +
-                    " (truncated or corrupt)");
+    return Bad(error,
+               source + ": " + std::to_string(have) + " data bytes for a shape needing " +
+                   std::to_string(expected) + " (truncated or corrupt)");
   }
   array->data = bytes.substr(start + header_length);
-  if (fortran && array->shape.size() > 1) array->data = FortranToC(array->data, array->shape, dtype.itemsize);
+  if (fortran && array->shape.size() > 1)
+    array->data = FortranToC(array->data, array->shape, dtype.itemsize);
   return true;
 }
 
-bool ParseNpz(const std::string& bytes, const std::string& source, std::vector<NpyArray>* arrays, std::string* error) {
+bool ParseNpz(const std::string& bytes,
+              const std::string& source,
+              std::vector<NpyArray>* arrays,
+              std::string* error) {
   arrays->clear();
   const Bytes b{bytes};
   std::vector<Member> members;
@@ -334,7 +376,8 @@ bool ParseNpz(const std::string& bytes, const std::string& source, std::vector<N
   std::set<std::string> names;
   for (const Member& m : members) {
     const std::string kSuffix = ".npy";
-    if (m.name.size() < kSuffix.size() || m.name.compare(m.name.size() - kSuffix.size(), kSuffix.size(), kSuffix) != 0) {
+    if (m.name.size() < kSuffix.size() ||
+        m.name.compare(m.name.size() - kSuffix.size(), kSuffix.size(), kSuffix) != 0) {
       continue;
     }
     std::string data;
@@ -342,7 +385,8 @@ bool ParseNpz(const std::string& bytes, const std::string& source, std::vector<N
     NpyArray array;
     if (!ParseNpy(data, source + ": " + m.name, &array, error)) return false;
     array.name = m.name.substr(0, m.name.size() - kSuffix.size());
-    if (!names.insert(array.name).second) return Bad(error, source + ": two members named '" + m.name + "'");
+    if (!names.insert(array.name).second)
+      return Bad(error, source + ": two members named '" + m.name + "'");
     arrays->push_back(std::move(array));
   }
   return true;
@@ -408,11 +452,14 @@ bool NpyToStrings(const NpyArray& array, std::vector<std::string>* values, std::
       continue;
     }
     std::int64_t length = dtype.count;
-    while (length > 0 && Element(array.data, (i * dtype.count + length - 1) * 4, 4, dtype.order) == 0) --length;
+    while (length > 0 &&
+           Element(array.data, (i * dtype.count + length - 1) * 4, 4, dtype.order) == 0)
+      --length;
     for (std::int64_t k = 0; k < length; ++k) {
       const std::uint64_t c = Element(array.data, (i * dtype.count + k) * 4, 4, dtype.order);
       if (c > 0x10ffff || (c >= 0xd800 && c < 0xe000)) {
-        return Bad(error, array.name + ": element " + std::to_string(i) + " holds an invalid code point");
+        return Bad(error,
+                   array.name + ": element " + std::to_string(i) + " holds an invalid code point");
       }
       AppendUtf8(static_cast<std::uint32_t>(c), &text);
     }

@@ -17,13 +17,19 @@ namespace wavefit::io {
 /// Parses one .npy file. `source` names it in errors ("motion.npz: joint_pos.npy"); the array's
 /// name is left empty. Fortran-ordered data is reordered to C order. @returns false with a
 /// one-line `error` starting with `source`.
-bool ParseNpy(const std::string& bytes, const std::string& source, NpyArray* array, std::string* error);
+bool ParseNpy(const std::string& bytes,
+              const std::string& source,
+              NpyArray* array,
+              std::string* error);
 
 /// Parses a whole .npz file held in memory; each array is named by its member without ".npy".
 /// Members not ending in ".npy" are skipped. @returns false with a one-line `error` starting with
 /// `source` when the zip or a member is malformed, truncated, fails its CRC, uses a compression
 /// method other than stored or deflate, or two members share a name.
-bool ParseNpz(const std::string& bytes, const std::string& source, std::vector<NpyArray>* arrays, std::string* error);
+bool ParseNpz(const std::string& bytes,
+              const std::string& source,
+              std::vector<NpyArray>* arrays,
+              std::string* error);
 
 /// Reads and parses the .npz file at `path`. @returns false with a one-line error naming `path`.
 bool ReadNpz(const std::string& path, std::vector<NpyArray>* arrays, std::string* error);

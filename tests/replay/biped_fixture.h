@@ -51,16 +51,21 @@ struct BipedFrame {
 /// 90 deg and both hips are past their limits (by 0.3 and 0.2 rad).
 inline std::vector<BipedFrame> BipedFrames() {
   const double stand = 0.1 + kLeg + kFoot;
-  return {{{0, 0, stand + 0.001}, 0, 0, 0},        {{0.02, 0, stand + 0.001}, 0, 0, 0},
-          {{0.02, 0, stand - 0.010}, 0, 0, 0},     {{0.02, 0, stand + 0.050}, 0, 0, 0},
-          {{0.02, 0, stand + 0.050}, 0, std::asin(-0.2 / kLeg), 0}, {{0.02, 0, stand + 0.050}, M_PI / 2, 1.3, -0.7}};
+  return {{{0, 0, stand + 0.001}, 0, 0, 0},
+          {{0.02, 0, stand + 0.001}, 0, 0, 0},
+          {{0.02, 0, stand - 0.010}, 0, 0, 0},
+          {{0.02, 0, stand + 0.050}, 0, 0, 0},
+          {{0.02, 0, stand + 0.050}, 0, std::asin(-0.2 / kLeg), 0},
+          {{0.02, 0, stand + 0.050}, M_PI / 2, 1.3, -0.7}};
 }
 
 /// Foot centre in world: hip (0, +-0.1, -0.1) in the base, then 0.5 m down the rotated leg.
 inline Eigen::Vector3d FootCentre(const BipedFrame& f, bool left) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(f.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const double angle = left ? f.hip_l : f.hip_r;
-  return f.p + R * Eigen::Vector3d(0, (left ? 0.1 : -0.1) + kLeg * std::sin(angle), -0.1 - kLeg * std::cos(angle));
+  return f.p + R * Eigen::Vector3d(0,
+                                   (left ? 0.1 : -0.1) + kLeg * std::sin(angle),
+                                   -0.1 - kLeg * std::cos(angle));
 }
 
 /// The arrays of motion.npz for the frames; the right leg's body position is off by 3 mm in x in
@@ -73,9 +78,11 @@ inline std::vector<io::NpyArray> BipedMotionArrays() {
     const BipedFrame& f = frames[k];
     joint_pos.insert(joint_pos.end(), {f.hip_l, f.hip_r});
     const Eigen::Quaterniond q(Eigen::AngleAxisd(f.yaw, Eigen::Vector3d::UnitZ()));
-    const Eigen::Vector3d positions[] = {f.p, f.p + q * Eigen::Vector3d(0, 0.1, -0.1),
-                                         f.p + q * Eigen::Vector3d(0, -0.1, -0.1) + Eigen::Vector3d(k == 1 ? 0.003 : 0, 0, 0),
-                                         Eigen::Vector3d(5, 5, 5)};
+    const Eigen::Vector3d positions[] = {
+        f.p,
+        f.p + q * Eigen::Vector3d(0, 0.1, -0.1),
+        f.p + q * Eigen::Vector3d(0, -0.1, -0.1) + Eigen::Vector3d(k == 1 ? 0.003 : 0, 0, 0),
+        Eigen::Vector3d(5, 5, 5)};
     for (const Eigen::Vector3d& p : positions) {
       body_pos.insert(body_pos.end(), {p.x(), p.y(), p.z()});
       body_quat.insert(body_quat.end(), {q.w(), q.x(), q.y(), q.z()});
@@ -89,6 +96,8 @@ inline std::vector<io::NpyArray> BipedMotionArrays() {
           io::NpyUnicode("body_names", {"base", "leg_l", "leg_r", "ghost"})};
 }
 
-inline void WriteText(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+inline void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
 
 }  // namespace wavefit::testing

@@ -41,15 +41,19 @@ std::string DeflateZip(const std::string& name, const std::string& data) {
   EXPECT_EQ(deflate(&stream, Z_FINISH), Z_STREAM_END);
   packed.resize(stream.total_out);
   deflateEnd(&stream);
-  const std::uint32_t crc = static_cast<std::uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(data.data()), data.size()));
-  const std::string sizes = Little(crc, 4) + Little(packed.size(), 4) + Little(data.size(), 4) + Little(name.size(), 2) + Little(0, 2);
-  std::string zip = Little(0x04034b50, 4) + Little(20, 2) + Little(0, 2) + Little(8, 2) + Little(0, 4) + sizes + name + packed;
-  const std::string central = Little(0x02014b50, 4) + Little(20, 2) + Little(20, 2) + Little(0, 2) + Little(8, 2) + Little(0, 4) +
-                              sizes + Little(0, 2) + Little(0, 2) + Little(0, 2) + Little(0, 4) + Little(0, 4) + name;
+  const std::uint32_t crc = static_cast<std::uint32_t>(
+      crc32(0, reinterpret_cast<const Bytef*>(data.data()), data.size()));
+  const std::string sizes = Little(crc, 4) + Little(packed.size(), 4) + Little(data.size(), 4) +
+                            Little(name.size(), 2) + Little(0, 2);
+  std::string zip = Little(0x04034b50, 4) + Little(20, 2) + Little(0, 2) + Little(8, 2) +
+                    Little(0, 4) + sizes + name + packed;
+  const std::string central = Little(0x02014b50, 4) + Little(20, 2) + Little(20, 2) + Little(0, 2) +
+                              Little(8, 2) + Little(0, 4) + sizes + Little(0, 2) + Little(0, 2) +
+                              Little(0, 2) + Little(0, 4) + Little(0, 4) + name;
   const size_t offset = zip.size();
   zip += central;
-  return zip + Little(0x06054b50, 4) + Little(0, 4) + Little(1, 2) + Little(1, 2) + Little(central.size(), 4) + Little(offset, 4) +
-         Little(0, 2);
+  return zip + Little(0x06054b50, 4) + Little(0, 4) + Little(1, 2) + Little(1, 2) +
+         Little(central.size(), 4) + Little(offset, 4) + Little(0, 2);
 }
 
 TEST(NpzReader, RoundTripsTheWritersArrays) {
@@ -84,7 +88,8 @@ TEST(NpzReader, ReadsDeflateMembers) {
   const NpyArray array = NpyFloat64("joint_pos", {2, 2}, {1, 2, 3, 4});
   std::vector<NpyArray> arrays;
   std::string error;
-  ASSERT_TRUE(ParseNpz(DeflateZip("joint_pos.npy", NpyBytes(array)), "c.npz", &arrays, &error)) << error;
+  ASSERT_TRUE(ParseNpz(DeflateZip("joint_pos.npy", NpyBytes(array)), "c.npz", &arrays, &error))
+      << error;
   ASSERT_EQ(arrays.size(), 1u);
   EXPECT_EQ(arrays[0].name, "joint_pos");
   EXPECT_EQ(arrays[0].data, array.data);
@@ -92,13 +97,16 @@ TEST(NpzReader, ReadsDeflateMembers) {
 
 TEST(NpzReader, ReadsNumpySavezCompressed) {
   const std::string python = "/usr/bin/python3";
-  if (!testing::FileExists(python) || std::system((python + " -c 'import numpy' 2>/dev/null").c_str()) != 0) {
+  if (!testing::FileExists(python) ||
+      std::system((python + " -c 'import numpy' 2>/dev/null").c_str()) != 0) {
     GTEST_SKIP() << "no /usr/bin/python3 with numpy";
   }
   const std::string path = ::testing::TempDir() + "npz_reader_numpy.npz";
-  const std::string script = "import numpy as np; np.savez_compressed('" + path +
-                             "', a=np.arange(6, dtype='<i4').reshape(2, 3), b=np.asfortranarray(np.arange(6.0).reshape(2, 3)),"
-                             " c=np.array(['x', 'yz']), d=np.array([1.5, 2.5], dtype='>f8'), e=np.array([True, False]))";
+  const std::string script =
+      "import numpy as np; np.savez_compressed('" + path +
+      "', a=np.arange(6, dtype='<i4').reshape(2, 3), b=np.asfortranarray(np.arange(6.0).reshape(2, "
+      "3)),"
+      " c=np.array(['x', 'yz']), d=np.array([1.5, 2.5], dtype='>f8'), e=np.array([True, False]))";
   ASSERT_EQ(std::system((python + " -c \"" + script + "\"").c_str()), 0);
   std::vector<NpyArray> arrays;
   std::string error;
@@ -132,16 +140,19 @@ TEST(NpzReader, EveryTruncationIsAnError) {
 TEST(NpzReader, CorruptDataFailsItsCrc) {
   std::string bytes, error;
   ASSERT_TRUE(NpzBytes({NpyFloat64("x", {4}, {1, 2, 3, 4})}, &bytes, &error));
-  bytes[bytes.find("x.npy") + 5 + NpyHeader("<f8", {4}).size() + 3] ^= 0x40;  // a data byte of the member
+  bytes[bytes.find("x.npy") + 5 + NpyHeader("<f8", {4}).size() + 3] ^=
+      0x40;  // a data byte of the member
   std::vector<NpyArray> arrays;
   EXPECT_FALSE(ParseNpz(bytes, "bad.npz", &arrays, &error));
   EXPECT_NE(error.find("CRC"), std::string::npos) << error;
-  EXPECT_FALSE(ParseNpz("PK\x03\x04 not really a zip at all, just text", "text.npz", &arrays, &error));
+  EXPECT_FALSE(
+      ParseNpz("PK\x03\x04 not really a zip at all, just text", "text.npz", &arrays, &error));
   EXPECT_NE(error.find("text.npz"), std::string::npos);
 }
 
 TEST(NpzReader, CorruptDeflateStreamIsAnError) {
-  std::string zip = DeflateZip("a.npy", NpyBytes(NpyFloat64("a", {64}, std::vector<double>(64, 1.0))));
+  std::string zip =
+      DeflateZip("a.npy", NpyBytes(NpyFloat64("a", {64}, std::vector<double>(64, 1.0))));
   zip[30 + 5 + 2] ^= 0xff;  // inside the compressed stream
   std::vector<NpyArray> arrays;
   std::string error;
@@ -154,7 +165,8 @@ TEST(NpzReader, MalformedNpyHeadersAreErrors) {
   std::string error;
   EXPECT_FALSE(ParseNpy("\x93NUMPY\x01", "a.npy", &array, &error));
   const std::string header = NpyHeader("<f8", {2});
-  EXPECT_FALSE(ParseNpy(header + std::string(15, '\0'), "a.npy", &array, &error));  // one byte short
+  EXPECT_FALSE(
+      ParseNpy(header + std::string(15, '\0'), "a.npy", &array, &error));  // one byte short
   EXPECT_NE(error.find("truncated"), std::string::npos) << error;
   EXPECT_FALSE(ParseNpy(NpyHeader("<c16", {1}) + std::string(16, '\0'), "a.npy", &array, &error));
   EXPECT_NE(error.find("dtype"), std::string::npos) << error;

@@ -25,7 +25,9 @@ class BipedReplay : public ::testing::Test {
     ASSERT_TRUE(LoadRobotModel(dir + "biped.xml", &robot_, &error)) << error;
     std::vector<std::string> warnings;
     ASSERT_TRUE(ReadMotion(dir + "biped.npz", &motion_, &warnings, &error)) << error;
-    ASSERT_TRUE(Replay(robot_.model.get(), robot_.floor_geom, motion_, ReplayOptions(), &report_, &error)) << error;
+    ASSERT_TRUE(
+        Replay(robot_.model.get(), robot_.floor_geom, motion_, ReplayOptions(), &report_, &error))
+        << error;
   }
   RobotModel robot_;
   Motion motion_;
@@ -47,7 +49,8 @@ TEST_F(BipedReplay, LowestPointIsTheLowestFootOrTheTorso) {
   ASSERT_EQ(report_.floor.height_m.size(), 6u);
   for (size_t k = 0; k < 6; ++k) {
     const testing::BipedFrame f = BipedFrames()[k];
-    const double expected = std::min({FootCentre(f, true).z() - kFoot, FootCentre(f, false).z() - kFoot, f.p.z() - 0.1});
+    const double expected = std::min(
+        {FootCentre(f, true).z() - kFoot, FootCentre(f, false).z() - kFoot, f.p.z() - 0.1});
     EXPECT_NEAR(report_.floor.height_m[k], expected, 1e-6) << k;
   }
   EXPECT_NEAR(report_.floor.height_m[2], -0.010, 1e-9);
@@ -63,7 +66,8 @@ TEST_F(BipedReplay, PenetrationIsMujocosDeepestFloorContact) {
   EXPECT_NEAR(report_.penetration.max_m, 0.010, 1e-6);
   EXPECT_EQ(report_.penetration.worst_frame, 2);
   EXPECT_EQ(report_.penetration.frames_in_contact, 1);  // 1 mm above is no contact for MuJoCo
-  EXPECT_TRUE(report_.penetration.worst_geom == "foot_l" || report_.penetration.worst_geom == "foot_r");
+  EXPECT_TRUE(report_.penetration.worst_geom == "foot_l" ||
+              report_.penetration.worst_geom == "foot_r");
 }
 
 TEST_F(BipedReplay, SlideCountsOnlyFramePairsInContact) {
@@ -111,14 +115,16 @@ TEST(Replay, UnknownJointsAreNamed) {
   motion.body_quat = Eigen::MatrixXd::Zero(1, 4);
   motion.body_quat(0, 0) = 1;
   ReplayReport report;
-  EXPECT_FALSE(Replay(robot.model.get(), robot.floor_geom, motion, ReplayOptions(), &report, &error));
+  EXPECT_FALSE(
+      Replay(robot.model.get(), robot.floor_geom, motion, ReplayOptions(), &report, &error));
   EXPECT_EQ(error, "2 joints the model lacks: knee_l, ankle_l");
 }
 
 TEST(Replay, AddsAFloorWhenTheModelHasNone) {
   InstallMujocoMessageHandlers();
   std::string mjcf = testing::BipedMjcf("autolimits=\"true\"");
-  mjcf.erase(mjcf.find("    <geom name=\"floor\""), mjcf.find("<body name=\"base\"") - mjcf.find("    <geom name=\"floor\""));
+  mjcf.erase(mjcf.find("    <geom name=\"floor\""),
+             mjcf.find("<body name=\"base\"") - mjcf.find("    <geom name=\"floor\""));
   const std::string path = ::testing::TempDir() + "biped_nofloor.xml";
   testing::WriteText(path, mjcf);
   RobotModel robot;

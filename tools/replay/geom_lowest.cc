@@ -5,9 +5,14 @@
 
 namespace wavefit::replay {
 
-bool GeomLowestPoint(const mjModel* model, const mjData* data, int geom, const Eigen::Vector3d& n, Eigen::Vector3d* p_W) {
+bool GeomLowestPoint(const mjModel* model,
+                     const mjData* data,
+                     int geom,
+                     const Eigen::Vector3d& n,
+                     Eigen::Vector3d* p_W) {
   const Eigen::Map<const Eigen::Vector3d> p_WG(data->geom_xpos + 3 * geom);
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WG(data->geom_xmat + 9 * geom);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_WG(data->geom_xmat +
+                                                                            9 * geom);
   const mjtNum* size = model->geom_size + 3 * geom;
   const Eigen::Vector3d n_G = R_WG.transpose() * n;  // the normal in the geom's frame
   Eigen::Vector3d p_G = Eigen::Vector3d::Zero();     // the lowest point in the geom's frame

@@ -12,6 +12,10 @@ namespace wavefit::replay {
 /// Sets `p_W` to the point of geom `geom` that is lowest along `n` (unit, world frame), exact for
 /// spheres, capsules, cylinders, boxes, ellipsoids and meshes (over their vertices). @returns
 /// false for planes and height fields, which have no lowest point.
-bool GeomLowestPoint(const mjModel* model, const mjData* data, int geom, const Eigen::Vector3d& n, Eigen::Vector3d* p_W);
+bool GeomLowestPoint(const mjModel* model,
+                     const mjData* data,
+                     int geom,
+                     const Eigen::Vector3d& n,
+                     Eigen::Vector3d* p_W);
 
 }  // namespace wavefit::replay

@@ -17,7 +17,8 @@ using internal::XmlElement;
 
 // Joint attributes of MuJoCo 2.3 and later that 2.2's schema rejects. They limit or compensate
 // actuator forces, which replaying positions never uses.
-const char* const kNewerJointAttributes[] = {"actuatorfrcrange", "actuatorfrclimited", "actuatorgravcomp"};
+const char* const kNewerJointAttributes[] = {
+    "actuatorfrcrange", "actuatorfrclimited", "actuatorgravcomp"};
 
 bool FileExists(const std::string& path) {
   struct stat st;
@@ -64,7 +65,9 @@ std::string EnclosingBodyName(const std::vector<XmlElement>& elements, int i) {
   return "";
 }
 
-std::string AttributeText(const std::string& name, const std::string& value) { return " " + name + "=\"" + value + "\""; }
+std::string AttributeText(const std::string& name, const std::string& value) {
+  return " " + name + "=\"" + value + "\"";
+}
 
 // Where to insert attributes into a start tag: before its '>' or '/>'.
 size_t AttributeInsertPoint(const std::string& xml, const XmlElement& element) {
@@ -81,7 +84,8 @@ std::string JoinNames(const std::vector<std::string>& names) {
   }
   std::string text;
   for (const std::string& name : order) {
-    text += (text.empty() ? "" : ", ") + name + (counts[name] > 1 ? " (" + std::to_string(counts[name]) + ")" : "");
+    text += (text.empty() ? "" : ", ") + name +
+            (counts[name] > 1 ? " (" + std::to_string(counts[name]) + ")" : "");
   }
   return text;
 }
@@ -119,12 +123,18 @@ std::string RewriteCompiler(const std::string& path,
     directories[name] = model_directory;
     added += AttributeText(name, model_directory);
   }
-  if (first >= 0) edits->push_back({AttributeInsertPoint(xml, elements[first]), AttributeInsertPoint(xml, elements[first]), added});
-  else if (!added.empty()) edits->push_back({elements[root].tag_end, elements[root].tag_end, "<compiler" + added + "/>"});
+  if (first >= 0)
+    edits->push_back({AttributeInsertPoint(xml, elements[first]),
+                      AttributeInsertPoint(xml, elements[first]),
+                      added});
+  else if (!added.empty())
+    edits->push_back({elements[root].tag_end, elements[root].tag_end, "<compiler" + added + "/>"});
   return directories.count("meshdir") ? directories["meshdir"] : directories["assetdir"];
 }
 
-void DropNewerAttributes(const std::vector<XmlElement>& elements, MjcfPrepass* result, std::vector<XmlEdit>* edits) {
+void DropNewerAttributes(const std::vector<XmlElement>& elements,
+                         MjcfPrepass* result,
+                         std::vector<XmlEdit>* edits) {
   std::map<std::string, int> counts;
   for (const XmlElement& element : elements) {
     if (element.name != "joint") continue;
@@ -136,7 +146,9 @@ void DropNewerAttributes(const std::vector<XmlElement>& elements, MjcfPrepass* r
     }
   }
   for (const char* name : kNewerJointAttributes) {
-    if (counts.count(name)) result->dropped_attributes.push_back(std::string(name) + " (" + std::to_string(counts[name]) + ")");
+    if (counts.count(name))
+      result->dropped_attributes.push_back(std::string(name) + " (" + std::to_string(counts[name]) +
+                                           ")");
   }
 }
 
@@ -159,9 +171,12 @@ void DropAbsentMeshes(const std::vector<XmlElement>& elements,
   for (int i = 0; i < static_cast<int>(elements.size()); ++i) {
     const XmlElement& element = elements[i];
     const XmlAttribute* mesh = element.Find("mesh");
-    if (element.name != "geom" || mesh == nullptr || !dropped.count(mesh->value) || HasAncestor(elements, i, "default")) continue;
+    if (element.name != "geom" || mesh == nullptr || !dropped.count(mesh->value) ||
+        HasAncestor(elements, i, "default"))
+      continue;
     const XmlAttribute* name = element.Find("name");
-    result->dropped_geoms.push_back(name ? name->value : EnclosingBodyName(elements, i) + "/" + mesh->value);
+    result->dropped_geoms.push_back(name ? name->value
+                                         : EnclosingBodyName(elements, i) + "/" + mesh->value);
     edits->push_back({element.begin, element.end, ""});
   }
 }
@@ -183,7 +198,8 @@ void AddFloorIfMissing(const std::string& xml,
   }
   // contype and conaffinity 1 collide with every geom that collides with anything by default.
   const std::string kFloor =
-      "<geom name=\"wavefit_floor\" type=\"plane\" size=\"0 0 1\" pos=\"0 0 0\" contype=\"1\" conaffinity=\"1\"/>";
+      "<geom name=\"wavefit_floor\" type=\"plane\" size=\"0 0 1\" pos=\"0 0 0\" contype=\"1\" "
+      "conaffinity=\"1\"/>";
   if (worldbody >= 0) {
     edits->push_back({elements[worldbody].tag_end, elements[worldbody].tag_end, kFloor});
   } else if (elements[0].end != elements[0].tag_end) {
@@ -201,21 +217,28 @@ void AddFloorIfMissing(const std::string& xml,
 std::vector<std::string> MjcfPrepass::Warnings() const {
   std::vector<std::string> lines;
   if (!dropped_attributes.empty()) {
-    lines.push_back("dropped joint attributes MuJoCo 2.2 does not know: " + JoinNames(dropped_attributes));
+    lines.push_back("dropped joint attributes MuJoCo 2.2 does not know: " +
+                    JoinNames(dropped_attributes));
   }
   if (!dropped_meshes.empty()) {
     lines.push_back("dropped " + std::to_string(dropped_meshes.size()) +
                     " mesh assets whose files are absent: " + JoinNames(dropped_meshes));
   }
   if (!dropped_geoms.empty()) {
-    lines.push_back("dropped " + std::to_string(dropped_geoms.size()) + " geoms using those meshes: " + JoinNames(dropped_geoms));
+    lines.push_back("dropped " + std::to_string(dropped_geoms.size()) +
+                    " geoms using those meshes: " + JoinNames(dropped_geoms));
   }
-  if (autolimits_set) lines.push_back("set compiler autolimits=\"true\" (MuJoCo 2.3's default): a joint range limits the joint");
+  if (autolimits_set)
+    lines.push_back(
+        "set compiler autolimits=\"true\" (MuJoCo 2.3's default): a joint range limits the joint");
   if (floor_added) lines.push_back("no floor plane in the worldbody: added one at z = 0");
   return lines;
 }
 
-bool PrepareMjcf(const std::string& path, const std::string& xml, MjcfPrepass* result, std::string* error) {
+bool PrepareMjcf(const std::string& path,
+                 const std::string& xml,
+                 MjcfPrepass* result,
+                 std::string* error) {
   *result = MjcfPrepass();
   std::vector<XmlElement> elements;
   if (!internal::ScanXml(xml, &elements, error)) return false;
@@ -230,7 +253,9 @@ bool PrepareMjcf(const std::string& path, const std::string& xml, MjcfPrepass* r
   const std::string model_directory = AbsoluteDirectory(path);
   for (const XmlElement& element : elements) {
     const XmlAttribute* file = element.Find("file");
-    if (element.name == "include" && file) edits.push_back({file->begin, file->end, AttributeText("file", Join(model_directory, file->value))});
+    if (element.name == "include" && file)
+      edits.push_back(
+          {file->begin, file->end, AttributeText("file", Join(model_directory, file->value))});
   }
   AddFloorIfMissing(xml, elements, result, &edits);
   result->xml = internal::ApplyXmlEdits(xml, edits);

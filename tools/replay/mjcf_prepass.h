@@ -24,7 +24,7 @@
 namespace wavefit::replay {
 
 struct MjcfPrepass {
-  std::string xml;  ///< The rewritten text.
+  std::string xml;                              ///< The rewritten text.
   std::vector<std::string> dropped_attributes;  ///< "joint actuatorfrcrange (29)", one per name.
   std::vector<std::string> dropped_meshes;      ///< Mesh asset names.
   std::vector<std::string> dropped_geoms;       ///< Geom names, or "BODY/MESH" for unnamed ones.
@@ -39,6 +39,9 @@ struct MjcfPrepass {
 /// Rewrites the MJCF text `xml` read from `path` (whose directory resolves relative asset
 /// paths). @returns false with a one-line `error` ("line 12: ...") when the text is not XML
 /// enough to rewrite or has no <mujoco> root.
-bool PrepareMjcf(const std::string& path, const std::string& xml, MjcfPrepass* result, std::string* error);
+bool PrepareMjcf(const std::string& path,
+                 const std::string& xml,
+                 MjcfPrepass* result,
+                 std::string* error);
 
 }  // namespace wavefit::replay

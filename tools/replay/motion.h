@@ -18,8 +18,12 @@ struct Motion {
   Eigen::MatrixXd body_pos;              ///< T x 3B: body b's origin in world, m, columns 3b..3b+2.
   Eigen::MatrixXd body_quat;             ///< T x 4B: body b's orientation, wxyz, columns 4b..4b+3.
 
-  Eigen::Vector3d BodyPosition(int frame, int body) const { return body_pos.block<1, 3>(frame, 3 * body).transpose(); }
-  Eigen::Vector4d BodyQuaternion(int frame, int body) const { return body_quat.block<1, 4>(frame, 4 * body).transpose(); }
+  Eigen::Vector3d BodyPosition(int frame, int body) const {
+    return body_pos.block<1, 3>(frame, 3 * body).transpose();
+  }
+  Eigen::Vector4d BodyQuaternion(int frame, int body) const {
+    return body_quat.block<1, 4>(frame, 4 * body).transpose();
+  }
 };
 
 /// Reads and checks motion.npz: `joint_pos` (T, J), `joint_names` (J,), `body_pos_w` (T, B, 3),
@@ -27,6 +31,9 @@ struct Motion {
 /// `warnings` when absent). @returns false with a one-line error naming `path` and the array:
 /// a missing array, a shape that disagrees (frame counts, J, B), a non-finite value (with its
 /// frame), or an unreadable file.
-bool ReadMotion(const std::string& path, Motion* motion, std::vector<std::string>* warnings, std::string* error);
+bool ReadMotion(const std::string& path,
+                Motion* motion,
+                std::vector<std::string>* warnings,
+                std::string* error);
 
 }  // namespace wavefit::replay

@@ -42,7 +42,12 @@ int FindRootJoint(const mjModel* m, const std::string& root_name) {
   return first;
 }
 
-bool MapMotion(const mjModel* m, int floor, const Motion& motion, Mapping* map, ReplayReport* report, std::string* error) {
+bool MapMotion(const mjModel* m,
+               int floor,
+               const Motion& motion,
+               Mapping* map,
+               ReplayReport* report,
+               std::string* error) {
   const int root = FindRootJoint(m, motion.body_names[0]);
   if (root < 0) {
     *error = "the model has no free joint to carry the root body '" + motion.body_names[0] + "'";
@@ -50,14 +55,17 @@ bool MapMotion(const mjModel* m, int floor, const Motion& motion, Mapping* map, 
   }
   map->root_qpos = m->jnt_qposadr[root];
   if (BodyName(m, m->jnt_bodyid[root]) != motion.body_names[0]) {
-    report->warnings.push_back("the root body '" + motion.body_names[0] + "' is placed on the free joint of '" +
+    report->warnings.push_back("the root body '" + motion.body_names[0] +
+                               "' is placed on the free joint of '" +
                                BodyName(m, m->jnt_bodyid[root]) + "'");
   }
   std::vector<std::string> missing, wrong_type;
   for (const std::string& name : motion.joint_names) {
     const int j = mj_name2id(m, mjOBJ_JOINT, name.c_str());
-    if (j < 0) missing.push_back(name);
-    else if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) wrong_type.push_back(name);
+    if (j < 0)
+      missing.push_back(name);
+    else if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE)
+      wrong_type.push_back(name);
     map->joint_ids.push_back(j);
   }
   if (!missing.empty()) {
@@ -73,18 +81,25 @@ bool MapMotion(const mjModel* m, int floor, const Motion& motion, Mapping* map, 
     map->body_ids.push_back(mj_name2id(m, mjOBJ_BODY, name.c_str()));
     if (map->body_ids.back() < 0) absent_bodies.push_back(name);
   }
-  if (!absent_bodies.empty()) report->warnings.push_back("bodies not in the model (no FK comparison): " + JoinNames(absent_bodies));
+  if (!absent_bodies.empty())
+    report->warnings.push_back("bodies not in the model (no FK comparison): " +
+                               JoinNames(absent_bodies));
   for (int j = 0; j < m->njnt; ++j) {
     const bool one_dof = m->jnt_type[j] == mjJNT_HINGE || m->jnt_type[j] == mjJNT_SLIDE;
-    if (one_dof && std::find(map->joint_ids.begin(), map->joint_ids.end(), j) == map->joint_ids.end()) {
+    if (one_dof &&
+        std::find(map->joint_ids.begin(), map->joint_ids.end(), j) == map->joint_ids.end()) {
       const char* name = mj_id2name(m, mjOBJ_JOINT, j);
       unset_joints.push_back(name ? name : "joint " + std::to_string(j));
     }
   }
-  if (!unset_joints.empty()) report->warnings.push_back("model joints the motion does not set (held at qpos0): " + JoinNames(unset_joints));
+  if (!unset_joints.empty())
+    report->warnings.push_back("model joints the motion does not set (held at qpos0): " +
+                               JoinNames(unset_joints));
   for (int g = 0; g < m->ngeom && floor >= 0; ++g) {
-    const bool collide = (m->geom_contype[g] & m->geom_conaffinity[floor]) || (m->geom_contype[floor] & m->geom_conaffinity[g]);
-    if (m->geom_bodyid[g] != 0 && collide && m->geom_type[g] != mjGEOM_PLANE && m->geom_type[g] != mjGEOM_HFIELD) {
+    const bool collide = (m->geom_contype[g] & m->geom_conaffinity[floor]) ||
+                         (m->geom_contype[floor] & m->geom_conaffinity[g]);
+    if (m->geom_bodyid[g] != 0 && collide && m->geom_type[g] != mjGEOM_PLANE &&
+        m->geom_type[g] != mjGEOM_HFIELD) {
       map->floor_geoms.push_back(g);
     }
   }
@@ -97,14 +112,22 @@ void SetPose(const mjModel* m, const Mapping& map, const Motion& motion, int k, 
   const Eigen::Vector4d q = motion.BodyQuaternion(k, 0).normalized();
   for (int c = 0; c < 3; ++c) d->qpos[map.root_qpos + c] = p[c];
   for (int c = 0; c < 4; ++c) d->qpos[map.root_qpos + 3 + c] = q[c];
-  for (size_t j = 0; j < map.joint_ids.size(); ++j) d->qpos[m->jnt_qposadr[map.joint_ids[j]]] = motion.joint_pos(k, j);
+  for (size_t j = 0; j < map.joint_ids.size(); ++j)
+    d->qpos[m->jnt_qposadr[map.joint_ids[j]]] = motion.joint_pos(k, j);
 }
 
-void AddFk(const mjModel* m, const mjData* d, const Mapping& map, const Motion& motion, int k, FkAgreement* fk) {
+void AddFk(const mjModel* m,
+           const mjData* d,
+           const Mapping& map,
+           const Motion& motion,
+           int k,
+           FkAgreement* fk) {
   for (size_t i = 0; i < map.body_ids.size(); ++i) {
     const int b = map.body_ids[i];
     if (b < 0) continue;
-    const double e = (motion.BodyPosition(k, static_cast<int>(i)) - Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * b)).norm();
+    const double e = (motion.BodyPosition(k, static_cast<int>(i)) -
+                      Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * b))
+                         .norm();
     FkAgreement::Body& body = fk->per_body[i];
     body.mean_m += e;
     body.max_m = std::max(body.max_m, e);
@@ -130,7 +153,9 @@ void AddFloor(const mjModel* m,
               int k,
               std::vector<Touch>* touch,
               ReplayReport* report) {
-  const Eigen::Vector3d n = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->geom_xmat + 9 * floor).col(2);
+  const Eigen::Vector3d n =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->geom_xmat + 9 * floor)
+          .col(2);
   const Eigen::Vector3d p_floor = Eigen::Map<const Eigen::Vector3d>(d->geom_xpos + 3 * floor);
   double lowest = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < map.floor_geoms.size(); ++i) {
@@ -190,7 +215,11 @@ void AddContacts(const mjModel* m, const mjData* d, int floor, int k, ReplayRepo
   report->self_contacts.frames += self_contact;
 }
 
-void AddJointRanges(const mjModel* m, const Mapping& map, const Motion& motion, const ReplayOptions& options, int k,
+void AddJointRanges(const mjModel* m,
+                    const Mapping& map,
+                    const Motion& motion,
+                    const ReplayOptions& options,
+                    int k,
                     std::vector<JointOutOfRange>* joints) {
   for (size_t i = 0; i < map.joint_ids.size(); ++i) {
     const int j = map.joint_ids[i];
@@ -215,7 +244,10 @@ double Percentile(const std::vector<double>& sorted, double p) {
   return sorted[below] + (at - below) * (sorted[above] - sorted[below]);
 }
 
-void Summarise(const Mapping& map, const Motion& motion, const ReplayOptions& options, ReplayReport* report) {
+void Summarise(const Mapping& map,
+               const Motion& motion,
+               const ReplayOptions& options,
+               ReplayReport* report) {
   FkAgreement& fk = report->fk;
   double sum = 0;
   for (size_t i = 0; i < map.body_ids.size(); ++i) {
@@ -224,9 +256,12 @@ void Summarise(const Mapping& map, const Motion& motion, const ReplayOptions& op
     sum += fk.per_body[i].mean_m;
     fk.per_body[i].mean_m /= motion.num_frames;
   }
-  fk.per_body.erase(std::remove_if(fk.per_body.begin(), fk.per_body.end(), [](const FkAgreement::Body& b) { return b.name.empty(); }),
+  fk.per_body.erase(std::remove_if(fk.per_body.begin(),
+                                   fk.per_body.end(),
+                                   [](const FkAgreement::Body& b) { return b.name.empty(); }),
                     fk.per_body.end());
-  if (fk.bodies_compared > 0) fk.mean_m = sum / (static_cast<double>(fk.bodies_compared) * motion.num_frames);
+  if (fk.bodies_compared > 0)
+    fk.mean_m = sum / (static_cast<double>(fk.bodies_compared) * motion.num_frames);
   FloorClearance& floor = report->floor;
   floor.geoms = static_cast<int>(map.floor_geoms.size());
   if (!floor.height_m.empty()) {
@@ -237,10 +272,12 @@ void Summarise(const Mapping& map, const Motion& motion, const ReplayOptions& op
     floor.p90_m = Percentile(sorted, 0.9);
     floor.min_m = sorted.front();
     floor.max_m = sorted.back();
-    floor.frames_above = static_cast<int>(std::count_if(sorted.begin(), sorted.end(), [&](double h) { return h > options.float_height_m; }));
+    floor.frames_above = static_cast<int>(std::count_if(
+        sorted.begin(), sorted.end(), [&](double h) { return h > options.float_height_m; }));
     floor.fraction_above = static_cast<double>(floor.frames_above) / sorted.size();
   }
-  if (report->slide.samples > 0) report->slide.mean_m = report->slide.total_m / report->slide.samples;
+  if (report->slide.samples > 0)
+    report->slide.mean_m = report->slide.total_m / report->slide.samples;
 }
 
 }  // namespace
@@ -253,13 +290,20 @@ bool ReplayOptions::IsValid(std::string* error) const {
   return true;
 }
 
-bool Replay(const mjModel* m, int floor, const Motion& motion, const ReplayOptions& options, ReplayReport* report, std::string* error) {
+bool Replay(const mjModel* m,
+            int floor,
+            const Motion& motion,
+            const ReplayOptions& options,
+            ReplayReport* report,
+            std::string* error) {
   *report = ReplayReport();
   if (!options.IsValid(error)) return false;
   Mapping map;
   if (!MapMotion(m, floor, motion, &map, report, error)) return false;
-  if (floor < 0) report->warnings.push_back("the model has no floor plane: no floor figures");
-  else if (map.floor_geoms.empty()) report->warnings.push_back("no robot geom can collide with the floor: no floor figures");
+  if (floor < 0)
+    report->warnings.push_back("the model has no floor plane: no floor figures");
+  else if (map.floor_geoms.empty())
+    report->warnings.push_back("no robot geom can collide with the floor: no floor figures");
   report->num_frames = motion.num_frames;
   report->fps = motion.fps;
   report->fk.per_body.resize(map.body_ids.size());
@@ -284,7 +328,8 @@ bool Replay(const mjModel* m, int floor, const Motion& motion, const ReplayOptio
     AddJointRanges(m, map, motion, options, k, &joints);
   }
   if (d->warning[mjWARN_CONTACTFULL].number > 0) {
-    report->warnings.push_back("MuJoCo's contact list overflowed in some frames: contact figures are lower bounds");
+    report->warnings.push_back(
+        "MuJoCo's contact list overflowed in some frames: contact figures are lower bounds");
   }
   for (const JointOutOfRange& joint : joints) {
     if (joint.frames_out > 0) report->joints_out_of_range.push_back(joint);

@@ -41,10 +41,10 @@ struct FkAgreement {
 /// The robot's lowest point above the floor, per frame: the minimum over the geoms that can
 /// collide with the floor of their lowest point's height (negative: below it).
 struct FloorClearance {
-  int geoms = 0;                  ///< Geoms taken into account; 0: no figures.
-  std::vector<double> height_m;   ///< Per frame.
+  int geoms = 0;                 ///< Geoms taken into account; 0: no figures.
+  std::vector<double> height_m;  ///< Per frame.
   double median_m = 0, p10_m = 0, p90_m = 0, min_m = 0, max_m = 0;
-  int frames_above = 0;           ///< Frames higher than ReplayOptions::float_height_m.
+  int frames_above = 0;  ///< Frames higher than ReplayOptions::float_height_m.
   double fraction_above = 0;
 };
 
@@ -91,8 +91,9 @@ struct ReplayReport {
   ContactSlide slide;
   SelfContacts self_contacts;
   std::vector<JointOutOfRange> joints_out_of_range;  ///< Only joints out of range in some frame.
-  int joints_checked = 0;                             ///< Limited joints of the motion.
-  std::vector<std::string> warnings;  ///< Bodies not in the model, model joints the motion lacks, ...
+  int joints_checked = 0;                            ///< Limited joints of the motion.
+  std::vector<std::string>
+      warnings;  ///< Bodies not in the model, model joints the motion lacks, ...
 };
 
 /// Replays `motion` on `model` (the floor is geom `floor_geom`, -1 for none). @returns false

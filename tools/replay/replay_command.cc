@@ -14,7 +14,9 @@
 #include "tools/replay/robot_model.h"
 
 DEFINE_string(mjcf, "", "The robot's MuJoCo model (MJCF .xml).");
-DEFINE_string(motion, "", "The motion to replay: motion.npz as `wavefit fit --export=mjlab_npz` writes it.");
+DEFINE_string(motion,
+              "",
+              "The motion to replay: motion.npz as `wavefit fit --export=mjlab_npz` writes it.");
 DEFINE_string(json, "", "Also write the figures to this JSON file (atomically).");
 
 namespace wavefit::tools {
@@ -46,7 +48,8 @@ int RunReplay(const std::vector<std::string>& args) {
   for (const std::string& warning : report.warnings) Warn(FLAGS_motion, warning);
   std::fputs(replay::ReplaySummary(report, options).c_str(), stdout);
   if (!FLAGS_json.empty()) {
-    if (!replay::WriteReplayJson(FLAGS_json, report, options, FLAGS_mjcf, FLAGS_motion, &error)) return Fail(kName, error);
+    if (!replay::WriteReplayJson(FLAGS_json, report, options, FLAGS_mjcf, FLAGS_motion, &error))
+      return Fail(kName, error);
     std::printf("wrote %s\n", FLAGS_json.c_str());
   }
   return 0;
@@ -54,13 +57,14 @@ int RunReplay(const std::vector<std::string>& args) {
 
 }  // namespace
 
-WAVEFIT_REGISTER_COMMAND(replay,
-                         Command{"replay",
-                                 "Replay an exported motion on the robot's MuJoCo model: FK agreement, floor, contacts, "
-                                 "joint ranges.",
-                                 "--mjcf=ROBOT.xml --motion=motion.npz [--json=OUT.json]",
-                                 __FILE__,
-                                 {},
-                                 &RunReplay});
+WAVEFIT_REGISTER_COMMAND(
+    replay,
+    Command{"replay",
+            "Replay an exported motion on the robot's MuJoCo model: FK agreement, floor, contacts, "
+            "joint ranges.",
+            "--mjcf=ROBOT.xml --motion=motion.npz [--json=OUT.json]",
+            __FILE__,
+            {},
+            &RunReplay});
 
 }  // namespace wavefit::tools

@@ -36,7 +36,8 @@ std::string OneLine(std::string message, const std::string& temporary, const std
 // A private temporary file holding `text`; its name in `name`.
 bool WriteTemporary(const std::string& text, std::string* name, std::string* error) {
   const char* tmpdir = std::getenv("TMPDIR");
-  std::string pattern = std::string(tmpdir && *tmpdir ? tmpdir : "/tmp") + "/wavefit_replay_XXXXXX.xml";
+  std::string pattern =
+      std::string(tmpdir && *tmpdir ? tmpdir : "/tmp") + "/wavefit_replay_XXXXXX.xml";
   const int fd = ::mkstemps(&pattern[0], 4);
   if (fd < 0) {
     *error = "cannot create a temporary file in " + pattern.substr(0, pattern.rfind('/'));
@@ -58,7 +59,9 @@ bool WriteTemporary(const std::string& text, std::string* name, std::string* err
   return true;
 }
 
-void WarningToStderr(const char* message) { std::fprintf(stderr, "wavefit: MuJoCo warning: %s\n", OneLine(message, "", "").c_str()); }
+void WarningToStderr(const char* message) {
+  std::fprintf(stderr, "wavefit: MuJoCo warning: %s\n", OneLine(message, "", "").c_str());
+}
 
 [[noreturn]] void ErrorToStderr(const char* message) {
   std::fprintf(stderr, "wavefit: error: MuJoCo: %s\n", OneLine(message, "", "").c_str());
@@ -76,8 +79,8 @@ std::string GeomName(const mjModel* model, int geom) {
   const char* name = mj_id2name(model, mjOBJ_GEOM, geom);
   if (name && *name) return name;
   const char* body = mj_id2name(model, mjOBJ_BODY, model->geom_bodyid[geom]);
-  return std::string(body && *body ? body : "body " + std::to_string(model->geom_bodyid[geom])) + " geom " +
-         std::to_string(geom);
+  return std::string(body && *body ? body : "body " + std::to_string(model->geom_bodyid[geom])) +
+         " geom " + std::to_string(geom);
 }
 
 bool LoadRobotModel(const std::string& path, RobotModel* robot, std::string* error) {
@@ -102,7 +105,8 @@ bool LoadRobotModel(const std::string& path, RobotModel* robot, std::string* err
   robot->model.reset(mj_loadXML(temporary.c_str(), nullptr, message, sizeof(message)));
   ::unlink(temporary.c_str());
   if (!robot->model) {
-    *error = path + ": " + OneLine(message[0] ? message : "MuJoCo could not load the model", temporary, path);
+    *error = path + ": " +
+             OneLine(message[0] ? message : "MuJoCo could not load the model", temporary, path);
     return false;
   }
   // Room for the contacts of deep penetrations (MuJoCo 2.2 sizes its contact list once).

@@ -25,8 +25,9 @@ struct RobotModel {
   std::vector<std::string> warnings;  ///< The pre-pass's lines, then MuJoCo's own warning if any.
 };
 
-/// Loads the MJCF at `path`, its contact list enlarged to at least 1000 contacts. @returns false with a one-line error "PATH: message", the message
-/// MuJoCo's own (newlines folded) when MuJoCo refuses the model.
+/// Loads the MJCF at `path`, its contact list enlarged to at least 1000 contacts. @returns false
+/// with a one-line error "PATH: message", the message MuJoCo's own (newlines folded) when MuJoCo
+/// refuses the model.
 bool LoadRobotModel(const std::string& path, RobotModel* robot, std::string* error);
 
 /// Routes MuJoCo's warnings to stderr lines ("wavefit: MuJoCo warning: ...") instead of its

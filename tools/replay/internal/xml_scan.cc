@@ -7,10 +7,13 @@ namespace wavefit::replay::internal {
 namespace {
 
 bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
-bool IsNameChar(char c) { return !IsSpace(c) && c != '=' && c != '>' && c != '/' && c != '<' && c != '"' && c != '\''; }
+bool IsNameChar(char c) {
+  return !IsSpace(c) && c != '=' && c != '>' && c != '/' && c != '<' && c != '"' && c != '\'';
+}
 
 int LineOf(const std::string& text, size_t at) {
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + std::min(at, text.size()), '\n'));
+  return 1 +
+         static_cast<int>(std::count(text.begin(), text.begin() + std::min(at, text.size()), '\n'));
 }
 
 bool Fail(const std::string& text, size_t at, const std::string& what, std::string* error) {
@@ -25,7 +28,8 @@ size_t SkipNonElement(const std::string& text, size_t at) {
     const char* open;
     const char* close;
   };
-  static const Markup kMarkups[] = {{"<!--", "-->"}, {"<![CDATA[", "]]>"}, {"<?", "?>"}, {"<!", ">"}};
+  static const Markup kMarkups[] = {
+      {"<!--", "-->"}, {"<![CDATA[", "]]>"}, {"<?", "?>"}, {"<!", ">"}};
   for (const Markup& markup : kMarkups) {
     if (text.compare(at, std::strlen(markup.open), markup.open) != 0) continue;
     const size_t close = text.find(markup.close, at + std::strlen(markup.open));
@@ -80,7 +84,8 @@ bool ScanXml(const std::string& text, std::vector<XmlElement>* elements, std::st
   size_t at = 0;
   while ((at = text.find('<', at)) != std::string::npos) {
     const size_t skipped = SkipNonElement(text, at);
-    if (skipped == std::string::npos) return Fail(text, at, "unterminated comment or markup", error);
+    if (skipped == std::string::npos)
+      return Fail(text, at, "unterminated comment or markup", error);
     if (skipped != at) {
       at = skipped;
       continue;
@@ -108,13 +113,18 @@ bool ScanXml(const std::string& text, std::vector<XmlElement>* elements, std::st
     if (element.name.empty()) return Fail(text, at, "malformed tag", error);
     bool empty = false;
     element.tag_end = ParseAttributes(text, name_end, &element, &empty);
-    if (element.tag_end == std::string::npos) return Fail(text, at, "malformed <" + element.name + "> tag", error);
+    if (element.tag_end == std::string::npos)
+      return Fail(text, at, "malformed <" + element.name + "> tag", error);
     element.end = element.tag_end;
     elements->push_back(element);
     if (!empty) open.push_back(static_cast<int>(elements->size()) - 1);
     at = element.tag_end;
   }
-  if (!open.empty()) return Fail(text, (*elements)[open.back()].begin, "<" + (*elements)[open.back()].name + "> is not closed", error);
+  if (!open.empty())
+    return Fail(text,
+                (*elements)[open.back()].begin,
+                "<" + (*elements)[open.back()].name + "> is not closed",
+                error);
   return true;
 }
 
@@ -129,7 +139,9 @@ std::string ApplyXmlEdits(const std::string& text, std::vector<XmlEdit> edits) {
     if (edit.begin < at) continue;  // inside an edit already applied
     out.append(text, at, edit.begin - at);
     out += edit.text;
-    out.append(static_cast<size_t>(std::count(text.begin() + edit.begin, text.begin() + edit.end, '\n')), '\n');
+    out.append(
+        static_cast<size_t>(std::count(text.begin() + edit.begin, text.begin() + edit.end, '\n')),
+        '\n');
     at = edit.end;
   }
   out.append(text, at, std::string::npos);

@@ -13,17 +13,18 @@ namespace wavefit::replay::internal {
 
 struct XmlAttribute {
   std::string name;
-  std::string value;  ///< As written (entities not expanded: MJCF attribute values rarely use them).
-  size_t begin = 0;   ///< Span of ` name="value"`, leading whitespace included.
+  std::string
+      value;         ///< As written (entities not expanded: MJCF attribute values rarely use them).
+  size_t begin = 0;  ///< Span of ` name="value"`, leading whitespace included.
   size_t end = 0;
 };
 
 struct XmlElement {
   std::string name;
-  size_t begin = 0;       ///< '<' of the start tag.
-  size_t tag_end = 0;     ///< One past the start tag's '>'.
-  size_t end = 0;         ///< One past the element's end ('>' of the end tag, or tag_end if empty).
-  int parent = -1;        ///< Index of the enclosing element, -1 at the top.
+  size_t begin = 0;    ///< '<' of the start tag.
+  size_t tag_end = 0;  ///< One past the start tag's '>'.
+  size_t end = 0;      ///< One past the element's end ('>' of the end tag, or tag_end if empty).
+  int parent = -1;     ///< Index of the enclosing element, -1 at the top.
   std::vector<XmlAttribute> attributes;
 
   /// The attribute's value, or nullptr.
