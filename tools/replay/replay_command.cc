@@ -47,6 +47,8 @@ int RunReplay(const std::vector<std::string>& args) {
   }
   for (const std::string& warning : report.warnings) Warn(FLAGS_motion, warning);
   std::fputs(replay::ReplaySummary(report, options).c_str(), stdout);
+  // The JSON keeps what the pre-pass changed in the model too: its figures depend on it.
+  report.warnings.insert(report.warnings.begin(), robot.warnings.begin(), robot.warnings.end());
   if (!FLAGS_json.empty()) {
     if (!replay::WriteReplayJson(FLAGS_json, report, options, FLAGS_mjcf, FLAGS_motion, &error))
       return Fail(kName, error);
