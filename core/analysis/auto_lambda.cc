@@ -9,10 +9,10 @@
 #include <random>
 
 #include "basis/lifting.h"
+#include "core/analysis/linearized_fit.h"
 #include "core/fit/basis_problem.h"
 #include "core/fit/fit_errors.h"
 #include "core/fit/internal/robust_weights.h"
-#include "core/analysis/linearized_fit.h"
 
 namespace wavefit::core {
 

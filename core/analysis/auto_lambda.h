@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
+#include "core/analysis/linearized_fit.h"
 #include "core/fit/fit.h"
 #include "core/fit/fit_options.h"
-#include "core/analysis/linearized_fit.h"
 #include "core/fit/observations.h"
 #include "core/fit/windowed_fit.h"
 #include "kinematics/model.h"

@@ -54,10 +54,10 @@
 #include <string>
 #include <vector>
 
-#include "core/io/marker_data.h"
-#include "core/io/marker_quality.h"
 #include "core/fit/load_observations.h"
 #include "core/fit/observations.h"
+#include "core/io/marker_data.h"
+#include "core/io/marker_quality.h"
 #include "kinematics/model.h"
 
 namespace wavefit::core {

@@ -7,8 +7,8 @@
 
 #include "core/fit/fit.h"
 #include "core/fit/frame_ik.h"
-#include "kinematics/limbs.h"
 #include "kinematics/forward_kinematics.h"
+#include "kinematics/limbs.h"
 
 namespace wavefit::core {
 

@@ -15,9 +15,9 @@
 #include <vector>
 
 #include "core/fit/fit_options.h"
-#include "kinematics/limbs.h"
 #include "core/fit/observations.h"
 #include "core/fit/windowed_fit.h"
+#include "kinematics/limbs.h"
 #include "kinematics/model.h"
 
 namespace wavefit::core {

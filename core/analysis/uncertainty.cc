@@ -6,10 +6,10 @@
 #include <chrono>
 #include <cmath>
 
-#include "core/fit/fit_errors.h"
-#include "core/fit/internal/robust_weights.h"
 #include "core/analysis/internal/selected_inverse.h"
 #include "core/analysis/linearized_fit.h"
+#include "core/fit/fit_errors.h"
+#include "core/fit/internal/robust_weights.h"
 
 namespace wavefit::core {
 

@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "core/io/marker_data.h"
 #include "core/fit/observations.h"
 #include "core/fit/trajectory.h"
+#include "core/io/marker_data.h"
 #include "kinematics/collision_shapes.h"
 #include "kinematics/model.h"
 

@@ -10,8 +10,8 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "core/fit/fit_result.h"
 #include "core/fit/fit_options.h"
+#include "core/fit/fit_result.h"
 #include "core/fit/observations.h"
 #include "kinematics/model.h"
 

@@ -1,5 +1,7 @@
 #include "core/fit/fit.h"
 
+#include "core/fit/fit_errors.h"
+
 #include <chrono>
 
 #include "core/fit/adaptive_fit.h"

@@ -1,10 +1,10 @@
 #include "core/pipeline/fit_pipeline.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include "core/fit/load_observations.h"
 #include "core/io/marker_matching.h"
+#include "core/io/printf_text.h"
 #include "core/pipeline/fit_report.h"
 #include "core/pipeline/option_table.h"
 #include "core/setup/calibration_steps.h"
@@ -12,14 +12,6 @@
 
 namespace wavefit::core {
 namespace {
-
-template <typename... Args>
-std::string Format(const char* format, Args... args) {
-  const int size = std::snprintf(nullptr, 0, format, args...);
-  std::string text(size > 0 ? size : 0, '\0');
-  std::snprintf(text.data(), text.size() + 1, format, args...);
-  return text;
-}
 
 // The steps share the request, what the user is told and where errors name options.
 struct Context {
@@ -60,7 +52,7 @@ bool LoadCapture(const Context& c, const std::string& path, double start, double
   if (!report.unmatched_labels.empty()) {
     std::string list;
     for (const std::string& label : report.unmatched_labels) list += (list.empty() ? "" : ", ") + label;
-    c.Note(Format("%zu file markers not in the marker set (ignored): %s", report.unmatched_labels.size(),
+    c.Note(io::PrintfText("%zu file markers not in the marker set (ignored): %s", report.unmatched_labels.size(),
                   list.c_str()),
            NoteKind::kRemark);
   }
@@ -110,9 +102,9 @@ void WarnIfBadlyScaled(const Context& c, const FitPipelineResult& result) {
   const std::vector<SegmentScale> bad = BadlyScaledSegments(segments);
   std::string worst;
   for (size_t i = 0; i < bad.size() && i < 4; ++i) {
-    worst += Format("%s%s x%.2f", i == 0 ? "" : ", ", bad[i].body.c_str(), bad[i].ratio);
+    worst += io::PrintfText("%s%s x%.2f", i == 0 ? "" : ", ", bad[i].body.c_str(), bad[i].ratio);
   }
-  c.Note(Format("the capture's marker distances differ from the model's by more than 10 %% on %zu segment(s) "
+  c.Note(io::PrintfText("the capture's marker distances differ from the model's by more than 10 %% on %zu segment(s) "
                 "(capture/model: %s): scale the model (%slink_scales=FILE, %sscale) or calibrate it (%scalibrate)",
                 bad.size(), worst.c_str(), c.prefix.c_str(), c.prefix.c_str(), c.prefix.c_str()),
          NoteKind::kWarning);
@@ -188,7 +180,7 @@ bool FitAndChooseLambda(const Context& c, FitPipelineResult* result, std::string
     return false;
   }
   for (const LambdaSelection& selected : result->lambda_selection.windows) {
-    c.Note(Format("lambda=auto: %.3g (%.2f-%.2f s), %.2f s", selected.lambda, selected.start_time,
+    c.Note(io::PrintfText("lambda=auto: %.3g (%.2f-%.2f s), %.2f s", selected.lambda, selected.start_time,
                   selected.end_time, result->lambda_selection.seconds),
            NoteKind::kProgress);
   }
@@ -209,7 +201,7 @@ bool Analyse(const Context& c, FitPipelineResult* result, std::string* error) {
       return false;
     }
     const SelfCheckResult& s = result->self_check;
-    c.Note(Format("self-check: %zu spans, %d hidden samples: fill error %.2f mm (%s), %.2f mm (per-frame IK), %.1f s",
+    c.Note(io::PrintfText("self-check: %zu spans, %d hidden samples: fill error %.2f mm (%s), %.2f mm (per-frame IK), %.1f s",
                   s.spans.size(), s.samples, s.fit_rms_m * 1e3, MethodName(result->options.method).c_str(),
                   s.ik_rms_m * 1e3, s.seconds),
            NoteKind::kProgress);
@@ -223,7 +215,7 @@ bool Analyse(const Context& c, FitPipelineResult* result, std::string* error) {
       *error = source + ": " + c.prefix + "uncertainty: " + *error;
       return false;
     }
-    c.Note(Format("uncertainty: %zu spans above %.1f deg, %.2f s", result->uncertainty.above_threshold.size(),
+    c.Note(io::PrintfText("uncertainty: %zu spans above %.1f deg, %.2f s", result->uncertainty.above_threshold.size(),
                   request.sigma_threshold_rad * 180 / M_PI, result->uncertainty.seconds),
            NoteKind::kProgress);
   }

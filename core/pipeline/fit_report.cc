@@ -5,14 +5,14 @@
 #include <nlohmann/json.hpp>
 
 #include "core/analysis/data_quality.h"
-#include "core/pipeline/option_table.h"
-#include "core/io/atomic_file.h"
-#include "core/io/trc.h"
 #include "core/analysis/limits_report.h"
 #include "core/analysis/physics_report.h"
-#include "residuals/joint_velocity_limit.h"
 #include "core/fit/trajectory_json.h"
+#include "core/io/atomic_file.h"
+#include "core/io/trc.h"
+#include "core/pipeline/option_table.h"
 #include "kinematics/forward_kinematics.h"
+#include "residuals/joint_velocity_limit.h"
 
 namespace wavefit::core {
 

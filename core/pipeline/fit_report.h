@@ -5,15 +5,15 @@
 
 #include <Eigen/SparseCore>
 
-#include "core/fit/fit.h"
-#include "core/fit/fit_errors.h"
-#include "core/fit/windowed_fit.h"
-#include "core/export/limit_mapping.h"
-#include "core/export/motion_export.h"
-#include "core/io/marker_data.h"
 #include "core/analysis/auto_lambda.h"
 #include "core/analysis/self_check.h"
 #include "core/analysis/uncertainty.h"
+#include "core/export/limit_mapping.h"
+#include "core/export/motion_export.h"
+#include "core/fit/fit.h"
+#include "core/fit/fit_errors.h"
+#include "core/fit/windowed_fit.h"
+#include "core/io/marker_data.h"
 
 namespace wavefit::core {
 

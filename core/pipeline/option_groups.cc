@@ -95,7 +95,7 @@ std::vector<OptionSpec> LoopAndLossOptions() {
            "refinement.refine_initial_guess", [](FitRequest& r) -> bool& { return r.fit.refinement.refine_initial_guess; }),
       Custom("robust_loss", OptionType::kString,
              "none | huber | cauchy: the batch fit's loss on the marker residuals (by reweighting the compressed frames, scaled from the capture's noise and each marker's residuals); given explicitly, also the per-frame IK's.",
-             "marker_loss.type",
+             "marker_loss.type frame_ik.loss.type",
              [](const std::string& text, FitRequest* r, std::string* error) {
                if (!ParseLossType(text, &r->fit.marker_loss.type)) {
                  *error = "robust_loss must be none, huber or cauchy, got '" + text + "'";
@@ -109,7 +109,7 @@ std::vector<OptionSpec> LoopAndLossOptions() {
              [](const FitRequest& r) { return LossName(r.fit.marker_loss.type); }),
       Custom("robust_scale_mm", OptionType::kDouble,
              "Scale of the per-frame IK's robust loss (and of the batch fit's with --compress_frames=false), mm.",
-             "marker_loss.scale_m",
+             "marker_loss.scale_m frame_ik.loss.scale_m",
              [](const std::string& text, FitRequest* r, std::string* error) {
                double mm = 0;
                if (!ParseDouble("robust_scale_mm", text, &mm, error)) return false;
@@ -141,7 +141,7 @@ std::vector<OptionSpec> SolverOptionsTable() {
                   [=](const FitRequest& r) { return Lower(format(r)); });
   };
   return {
-      ceres_choice("trust_region", "levenberg_marquardt | dogleg.", "solver.ceres.trust_region_strategy_type",
+      ceres_choice("trust_region", "levenberg_marquardt | dogleg.", "solver.ceres.trust_region_strategy_type frame_ik.solver.trust_region_strategy_type",
                    [](const std::string& t, FitRequest* r) {
                      ceres::TrustRegionStrategyType type;
                      if (!ceres::StringToTrustRegionStrategyType(t, &type)) return false;
@@ -150,7 +150,7 @@ std::vector<OptionSpec> SolverOptionsTable() {
                    },
                    [](const FitRequest& r) { return std::string(ceres::TrustRegionStrategyTypeToString(r.fit.solver.ceres.trust_region_strategy_type)); },
                    "levenberg_marquardt or dogleg"),
-      ceres_choice("dogleg", "traditional | subspace (with --trust_region=dogleg).", "solver.ceres.dogleg_type",
+      ceres_choice("dogleg", "traditional | subspace (with --trust_region=dogleg).", "solver.ceres.dogleg_type frame_ik.solver.dogleg_type",
                    [](const std::string& t, FitRequest* r) {
                      ceres::DoglegType type;
                      if (!ceres::StringToDoglegType(t + "_DOGLEG", &type)) return false;
@@ -178,7 +178,7 @@ std::vector<OptionSpec> SolverOptionsTable() {
                      return std::string(ceres::SparseLinearAlgebraLibraryTypeToString(r.fit.solver.ceres.sparse_linear_algebra_library_type));
                    },
                    "suite_sparse, eigen_sparse or cx_sparse"),
-      Custom("max_iterations", OptionType::kInt, "Maximum Ceres iterations per solve.", "solver.ceres.max_num_iterations",
+      Custom("max_iterations", OptionType::kInt, "Maximum Ceres iterations per solve.", "solver.ceres.max_num_iterations frame_ik.solver.max_num_iterations",
              [](const std::string& text, FitRequest* r, std::string* error) {
                int n = 0;
                if (!ParseInt("max_iterations", text, &n, error)) return false;
@@ -187,7 +187,7 @@ std::vector<OptionSpec> SolverOptionsTable() {
                return true;
              },
              [](const FitRequest& r) { return std::to_string(r.fit.solver.ceres.max_num_iterations); }),
-      Custom("function_tolerance", OptionType::kDouble, "Ceres function tolerance.", "solver.ceres.function_tolerance",
+      Custom("function_tolerance", OptionType::kDouble, "Ceres function tolerance.", "solver.ceres.function_tolerance frame_ik.solver.function_tolerance",
              [](const std::string& text, FitRequest* r, std::string* error) {
                double x = 0;
                if (!ParseDouble("function_tolerance", text, &x, error)) return false;
@@ -195,7 +195,7 @@ std::vector<OptionSpec> SolverOptionsTable() {
                return true;
              },
              [](const FitRequest& r) { return DoubleText(r.fit.solver.ceres.function_tolerance); }),
-      Custom("gradient_tolerance", OptionType::kDouble, "Ceres gradient tolerance.", "solver.ceres.gradient_tolerance",
+      Custom("gradient_tolerance", OptionType::kDouble, "Ceres gradient tolerance.", "solver.ceres.gradient_tolerance frame_ik.solver.gradient_tolerance",
              [](const std::string& text, FitRequest* r, std::string* error) {
                double x = 0;
                if (!ParseDouble("gradient_tolerance", text, &x, error)) return false;
@@ -203,7 +203,7 @@ std::vector<OptionSpec> SolverOptionsTable() {
                return true;
              },
              [](const FitRequest& r) { return DoubleText(r.fit.solver.ceres.gradient_tolerance); }),
-      Custom("parameter_tolerance", OptionType::kDouble, "Ceres parameter tolerance.", "solver.ceres.parameter_tolerance",
+      Custom("parameter_tolerance", OptionType::kDouble, "Ceres parameter tolerance.", "solver.ceres.parameter_tolerance frame_ik.solver.parameter_tolerance",
              [](const std::string& text, FitRequest* r, std::string* error) {
                double x = 0;
                if (!ParseDouble("parameter_tolerance", text, &x, error)) return false;

@@ -1,5 +1,7 @@
 #include "core/pipeline/option_table.h"
 
+#include <sstream>
+
 #include "core/pipeline/field_names.h"
 #include "core/pipeline/internal/option_builders.h"
 
@@ -51,7 +53,10 @@ bool SetFitOption(const std::string& name, const std::string& text, const std::s
 std::string InOptionNames(const std::string& message, const std::string& prefix) {
   return RenameFields(message, [&](const std::string& word) {
     for (const OptionSpec& spec : FitOptionTable()) {
-      if (!spec.field.empty() && word == spec.field) return prefix + spec.name;
+      std::istringstream fields(spec.field);
+      for (std::string field; fields >> field;) {
+        if (word == field) return prefix + spec.name;
+      }
     }
     return word;
   });

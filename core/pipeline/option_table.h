@@ -22,7 +22,8 @@ struct OptionSpec {
   OptionType type = OptionType::kString;
   std::string unit;  ///< Of the option's text: "m", "mm", "s", "Hz", "deg", ""...
   std::string doc;   ///< One line.
-  /// The name the library's own errors give the field ("basis.coarse_level"), empty if none.
+  /// The names the library's own errors give the fields it sets ("basis.coarse_level"; several
+  /// separated by spaces), empty if none.
   std::string field;
   /// Sets the request from the option's text. @returns false with an error that names the
   /// option without dashes ("lambda must be a number or auto, got 'x'").

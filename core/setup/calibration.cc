@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/io/atomic_file.h"
 #include "core/fit/model_files.h"
+#include "core/io/atomic_file.h"
 #include "core/setup/scale_check.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/scaling.h"

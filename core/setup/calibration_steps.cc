@@ -1,22 +1,11 @@
 #include "core/setup/calibration_steps.h"
 
 #include <cmath>
-#include <cstdio>
 
+#include "core/io/printf_text.h"
 #include "core/setup/marker_placement.h"
 
 namespace wavefit::core {
-namespace {
-
-template <typename... Args>
-std::string Format(const char* format, Args... args) {
-  const int size = std::snprintf(nullptr, 0, format, args...);
-  std::string text(size > 0 ? size : 0, '\0');
-  std::snprintf(text.data(), text.size() + 1, format, args...);
-  return text;
-}
-
-}  // namespace
 
 bool CalibrateAndWrite(const std::string& source,
                        const Observations& observations,
@@ -31,7 +20,7 @@ bool CalibrateAndWrite(const std::string& source,
     return false;
   }
   if (result.static_trial) {
-    note(Format("%s is a static trial (joint range %.1f deg): solved as one averaged frame, offsets held by their "
+    note(io::PrintfText("%s is a static trial (joint range %.1f deg): solved as one averaged frame, offsets held by their "
                 "priors, scales from the marker distances",
                 source.c_str(), result.joint_range_rad * 180 / M_PI),
          false);
@@ -40,7 +29,7 @@ bool CalibrateAndWrite(const std::string& source,
   if (!ApplyCalibration(result, &calibrated, error)) return false;
   if (!WriteCalibratedModel(directory, calibrated, result, error)) return false;
   for (const ScaleGroup& group : result.groups) {
-    note(Format("scale %-28s %.4f (%.1f -> %.1f mm)", group.name.c_str(), group.scale, group.length_before_m * 1e3,
+    note(io::PrintfText("scale %-28s %.4f (%.1f -> %.1f mm)", group.name.c_str(), group.scale, group.length_before_m * 1e3,
                 group.length_after_m * 1e3),
          false);
   }
@@ -52,7 +41,7 @@ bool CalibrateAndWrite(const std::string& source,
       largest_name = m.name;
     }
   }
-  note(Format("calibration: %zu frames, %d observations, marker RMS %.2f -> %.2f mm (per-frame mean %.2f -> %.2f "
+  note(io::PrintfText("calibration: %zu frames, %d observations, marker RMS %.2f -> %.2f mm (per-frame mean %.2f -> %.2f "
               "mm), largest offset change %.1f mm (%s), %d iterations (%s), %.2f s -> %s/",
               result.frames.size(), result.observations, result.rms_before_m * 1e3, result.rms_after_m * 1e3,
               result.mean_frame_rms_before_m * 1e3, result.mean_frame_rms_after_m * 1e3, largest * 1e3,
@@ -88,7 +77,7 @@ bool PlaceLinksOnlyMarkers(const std::string& source,
     *error = (error->find("neutral") != std::string::npos ? neutral_source : source) + ": " + *error;
     return false;
   }
-  note(Format("%zu marker offsets placed from %s%s%s (%d frames, marker RMS %.2f mm)", links_only.size(),
+  note(io::PrintfText("%zu marker offsets placed from %s%s%s (%d frames, marker RMS %.2f mm)", links_only.size(),
               source.c_str(), with_neutral ? " with the neutral pose of " : "",
               with_neutral ? neutral_source.c_str() : "", result.frames, result.rms_m * 1e3),
        false);

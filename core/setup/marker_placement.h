@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "core/setup/calibration.h"
 #include "core/fit/observations.h"
+#include "core/setup/calibration.h"
 #include "kinematics/model.h"
 
 namespace wavefit::core {

@@ -7,11 +7,11 @@
 #include <sstream>
 #include <utility>
 
-#include "core/synth/internal/synth_corruption.h"
-#include "core/synth/internal/synth_random.h"
+#include "core/fit/trajectory.h"
 #include "core/io/atomic_file.h"
 #include "core/io/trc.h"
-#include "core/fit/trajectory.h"
+#include "core/synth/internal/synth_corruption.h"
+#include "core/synth/internal/synth_random.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/limbs.h"
 

@@ -7,6 +7,7 @@
 
 #include "core/fit/adaptive_fit.h"
 #include "core/fit/fit.h"
+#include "core/fit/fit_errors.h"
 #include "core/fit/initial_guess.h"
 #include "core/synth/synth.h"
 #include "kinematics/forward_kinematics.h"

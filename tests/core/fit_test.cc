@@ -1,4 +1,5 @@
 #include "core/fit/fit.h"
+#include "core/fit/fit_errors.h"
 
 #include <gtest/gtest.h>
 
@@ -6,11 +7,11 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "core/fit/adaptive_fit.h"
+#include "core/fit/model_files.h"
 #include "core/io/c3d_reader.h"
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
-#include "core/fit/adaptive_fit.h"
-#include "core/fit/model_files.h"
 #include "core/synth/synth.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/core/fit_test_support.h"

@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "core/fit/fit.h"
-#include "core/io/marker_matching.h"
 #include "core/fit/model_files.h"
-#include "core/synth/synth.h"
 #include "core/fit/trajectory.h"
+#include "core/io/marker_matching.h"
+#include "core/synth/synth.h"
 #include "kinematics/urdf_loader.h"
 #include "residuals/joint_soft_limit.h"
 #include "tests/test_paths.h"

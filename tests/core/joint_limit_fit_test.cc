@@ -9,11 +9,11 @@
 #include <sstream>
 
 #include "core/fit/fit.h"
-#include "core/io/marker_matching.h"
 #include "core/fit/model_files.h"
+#include "core/io/marker_matching.h"
 #include "core/synth/synth.h"
-#include "residuals/joint_velocity_limit.h"
 #include "kinematics/urdf_loader.h"
+#include "residuals/joint_velocity_limit.h"
 #include "tests/core/fit_test_support.h"
 #include "tests/test_paths.h"
 

@@ -4,10 +4,10 @@
 
 #include <map>
 
+#include "core/fit/model_files.h"
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
 #include "core/io/marker_set_table.h"
-#include "core/fit/model_files.h"
 #include "core/synth/synth.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/test_paths.h"

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <fstream>
 
-#include "core/io/marker_data.h"
 #include "core/fit/model_files.h"
+#include "core/io/marker_data.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/test_paths.h"

@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/io/marker_set_table.h"
 #include "core/fit/model_files.h"
+#include "core/io/marker_set_table.h"
 #include "core/synth/synth.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/core/fit_test_support.h"

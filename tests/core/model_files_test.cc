@@ -6,8 +6,8 @@
 #include <fstream>
 #include <random>
 
-#include "core/io/marker_matching.h"
 #include "core/fit/load_observations.h"
+#include "core/io/marker_matching.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/scaling.h"

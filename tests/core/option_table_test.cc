@@ -84,6 +84,12 @@ TEST(FitOptionTable, ValidationErrorsNameTheOptions) {
   EXPECT_EQ(error.rfind("--coarse_level", 0), 0u) << error;
   EXPECT_EQ(InOptionNames("window_seconds must be >= 0", ""), "window_seconds must be >= 0");
   EXPECT_EQ(InOptionNames("overlap_seconds must be > 0", "--"), "--window_overlap_seconds must be > 0");
+  // One option may set several fields: each names it.
+  FitRequest scaled;
+  ASSERT_TRUE(SetFitOption("robust_scale_mm", "-1", "--", &scaled, &error)) << error;
+  EXPECT_FALSE(scaled.IsValid(&error, "--"));
+  EXPECT_EQ(error.find("scale_m"), std::string::npos) << error;
+  EXPECT_NE(error.find("--robust_scale_mm"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -4,8 +4,8 @@
 
 #include <fstream>
 
-#include "core/io/marker_set_table.h"
 #include "core/fit/model_files.h"
+#include "core/io/marker_set_table.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/test_paths.h"
 

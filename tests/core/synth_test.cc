@@ -10,14 +10,14 @@
 #include <set>
 #include <sstream>
 
-#include "core/io/trc.h"
 #include "core/fit/model_files.h"
 #include "core/fit/trajectory.h"
+#include "core/io/trc.h"
 #include "kinematics/forward_kinematics.h"
+#include "kinematics/limbs.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/run_command.h"
 #include "tests/test_paths.h"
-#include "kinematics/limbs.h"
 
 namespace wavefit::core {
 namespace {

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/synth/synth.h"
-#include "tests/core/fit_test_support.h"
 #include "kinematics/limbs.h"
+#include "tests/core/fit_test_support.h"
 
 namespace wavefit::core {
 namespace {

@@ -6,7 +6,11 @@ file(GLOB WAVEFIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_t
 list(FILTER WAVEFIT_TEST_SOURCES EXCLUDE REGEX "term_registry_test\\.cc$")
 foreach(src ${WAVEFIT_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  wavefit_add_test(tools_${name} SOURCES ${src} DEPS wavefit::io)
+  wavefit_add_test(tools_${name} SOURCES ${src} DEPS wavefit::core)
+  # The command line's own test reads the option table and the term registry in process.
+  if(name STREQUAL "cli_test")
+    target_link_libraries(tools_${name} PRIVATE wavefit_cli)
+  endif()
   if(TARGET wavefit)
     add_dependencies(tools_${name} wavefit)
   endif()

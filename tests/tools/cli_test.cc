@@ -1,6 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <set>
+#include <sstream>
+
+#include "core/pipeline/option_table.h"
 #include "tests/run_command.h"
+#include "tools/cli/term_registry.h"
 
 namespace wavefit {
 namespace {
@@ -44,6 +49,29 @@ TEST(Cli, FitHelpListsTheResidualTermFlags) {
   for (const char* flag : {"--joint_limits", "--limit_weight", "--limit_margin_deg", "--coarse_level"}) {
     EXPECT_NE(result.output.find(flag), std::string::npos) << flag << "\n" << result.output;
   }
+}
+
+// The fit's flags are the option table's, each with the table's help, and no other (but the
+// residual terms' and --print_options_hash): one declaration per option.
+TEST(Cli, FitFlagsAreTheOptionTable) {
+  const auto result = RunWavefit("fit --help");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  std::set<std::string> listed;
+  std::istringstream lines(result.output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("  --", 0) != 0 || line.find(" (") == std::string::npos) continue;
+    listed.insert(line.substr(4, line.find(" (") - 4));
+  }
+  for (const core::OptionSpec& spec : core::FitOptionTable()) {
+    EXPECT_TRUE(listed.count(spec.name)) << spec.name;
+    EXPECT_NE(result.output.find(core::OptionHelp(spec)), std::string::npos) << spec.name;
+    listed.erase(spec.name);
+  }
+  listed.erase("print_options_hash");
+  for (const auto& term : tools::RegisteredTerms()) {
+    for (const auto& flag : term.flags) listed.erase(flag.name);
+  }
+  for (const std::string& name : listed) ADD_FAILURE() << "fit flag --" << name << " is not in the option table";
 }
 
 TEST(Cli, FlagOfAnotherCommandIsRejected) {

@@ -22,11 +22,12 @@
 #include <vector>
 
 #include "core/fit/fit.h"
-#include "core/pipeline/fit_report.h"
+#include "core/fit/fit_errors.h"
+#include "core/fit/model_files.h"
 #include "core/fit/windowed_fit.h"
 #include "core/io/marker_matching.h"
+#include "core/pipeline/fit_report.h"
 #include "core/synth/synth.h"
-#include "core/fit/model_files.h"
 #include "kinematics/urdf_loader.h"
 
 namespace wavefit {

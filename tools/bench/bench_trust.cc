@@ -27,13 +27,13 @@
 #include <vector>
 
 #include "core/analysis/auto_lambda.h"
-#include "kinematics/limbs.h"
-#include "core/fit/fit.h"
-#include "core/io/marker_matching.h"
-#include "core/fit/model_files.h"
-#include "core/synth/synth.h"
 #include "core/analysis/uncertainty.h"
+#include "core/fit/fit.h"
+#include "core/fit/model_files.h"
+#include "core/io/marker_matching.h"
+#include "core/synth/synth.h"
 #include "kinematics/forward_kinematics.h"
+#include "kinematics/limbs.h"
 #include "kinematics/urdf_loader.h"
 #include "residuals/joint_soft_limit.h"
 

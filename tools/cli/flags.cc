@@ -6,9 +6,9 @@
 #include <map>
 #include <sstream>
 
-#include "core/io/marker_matching.h"
 #include "core/fit/load_observations.h"
 #include "core/fit/model_files.h"
+#include "core/io/marker_matching.h"
 #include "core/pipeline/option_table.h"
 
 // The shared flags' help and defaults are the option table's (core/pipeline/option_table.h): the

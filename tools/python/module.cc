@@ -24,20 +24,20 @@
 #include <string>
 #include <vector>
 
+#include "core/export/unitree_export.h"
 #include "core/fit/fit.h"
 #include "core/fit/fit_options.h"
-#include "core/pipeline/fit_report.h"
-#include "core/io/marker_data.h"
-#include "core/io/marker_matching.h"
 #include "core/fit/model_files.h"
 #include "core/fit/observations.h"
 #include "core/fit/trajectory.h"
 #include "core/fit/trajectory_json.h"
-#include "core/export/unitree_export.h"
 #include "core/fit/windowed_fit.h"
+#include "core/io/marker_data.h"
+#include "core/io/marker_matching.h"
+#include "core/pipeline/field_names.h"
+#include "core/pipeline/fit_report.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/model.h"
-#include "core/pipeline/field_names.h"
 #include "tools/cli/term_registry.h"
 
 namespace py = pybind11;

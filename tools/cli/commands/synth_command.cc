@@ -6,8 +6,8 @@
 #include <map>
 #include <utility>
 
-#include "core/synth/synth.h"
 #include "core/fit/trajectory.h"
+#include "core/synth/synth.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/scaling.h"
 #include "kinematics/urdf_loader.h"

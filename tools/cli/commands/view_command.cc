@@ -11,12 +11,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/io/atomic_file.h"
-#include "core/io/marker_data.h"
+#include "core/export/view_data.h"
 #include "core/fit/observations.h"
 #include "core/fit/trajectory.h"
 #include "core/fit/trajectory_json.h"
-#include "core/export/view_data.h"
+#include "core/io/atomic_file.h"
+#include "core/io/marker_data.h"
 #include "kinematics/collision_shapes.h"
 #include "tools/cli/command.h"
 #include "tools/cli/flags.h"

@@ -12,8 +12,9 @@
 #include <string>
 
 #include "core/fit/fit.h"
-#include "core/fit/model_files.h"
+#include "core/fit/fit_errors.h"
 #include "core/fit/load_observations.h"
+#include "core/fit/model_files.h"
 
 namespace {
 
