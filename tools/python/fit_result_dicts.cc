@@ -91,12 +91,12 @@ py::dict DataQualityDict(const PyFitResult& r) {
   const core::DataQuality& q = r.fit.data_quality;
   py::dict out;
   out["median_residual_m"] = q.median_residual_m;
-  out["threshold_m"] = q.threshold_m;
+  out["swap_threshold_m"] = q.threshold_m;
   out["outlier_threshold_m"] = q.outlier_threshold_m;
   out["outliers"] = q.outliers.size();
   out["swaps"] = q.swaps.size();
   out["dropouts"] = q.dropouts.size();
-  out["bridged"] = q.bridged.size();
+  out["bridged_intervals"] = q.bridged.size();
   return out;
 }
 

@@ -68,8 +68,13 @@ def test_dof_names_and_limits(model):
 
 def test_registered_terms_and_options_are_listed():
     names = wavefit.option_names()
-    for name in ("coarse_level", "max_rounds", "lambda_", "joint_limits", "limit_weight", "window_seconds"):
+    for name in ("coarse_level", "max_rounds", "lambda_", "joint_limits", "limit_weight", "window_seconds",
+                 "window_overlap_seconds", "robust_scale_mm", "uncertainty", "self_check", "out"):
         assert name in names
+    # The input files are the objects' (read_markers, Model.from_urdf), not fit()'s.
+    for name in ("markers", "model", "markerset", "scale", "link_scales", "marker_map", "start", "end", "lambda"):
+        assert name not in names
+    assert len(names) == len(set(names))
     terms = {term["name"]: term for term in wavefit.registered_terms()}
     assert [o["name"] for o in terms["joint_soft_limit"]["options"]] == ["joint_limits", "limit_weight",
                                                                        "limit_margin_deg"]
@@ -84,16 +89,19 @@ def test_joint_limits_term_is_on_by_default_and_can_be_disabled(model, short_cli
 
 @pytest.mark.parametrize("method", ["wavelet", "bspline", "sequential"])
 def test_methods(model, short_clip, method):
-    result = wavefit.fit(short_clip, model, method=method, max_rounds=1, bspline_level=2)
+    result = wavefit.fit(short_clip, model, method=method, max_rounds=1, level=2)
     q = result.trajectory.sample(result.frame_times)
     assert q.shape == (31, model.num_dofs) and np.isfinite(q).all()
     assert result.report["method"] == method
     assert 0 < result.marker_rms_m < 0.1
 
 
-def test_jacobian_on_request(model, short_clip):
+def test_jacobian_on_request(model, short_clip, tmp_path):
     assert wavefit.fit(short_clip, model, max_rounds=1).jacobian is None
-    rows, cols, values, shape = wavefit.fit(short_clip, model, max_rounds=1, compute_jacobian=True).jacobian
+    # As `wavefit fit --dump_jacobian=FILE`: the Jacobian is computed, kept and written.
+    result = wavefit.fit(short_clip, model, max_rounds=1, out=tmp_path, dump_jacobian=tmp_path / "J.txt")
+    assert (tmp_path / "J.txt").is_file() and (tmp_path / "report.json").is_file()
+    rows, cols, values, shape = result.jacobian
     assert rows.size == cols.size == values.size > 0
     assert rows.max() < shape[0] and cols.max() < shape[1]
     assert np.isfinite(values).all()

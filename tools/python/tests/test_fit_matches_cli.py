@@ -10,18 +10,21 @@ import pytest
 import wavefit
 from conftest import BIN_DIR, CLIP, MARKERSET, URDF
 
-# Fewer rounds than the default keep the test short; one term option shows the registry's
-# values go through. The second case is a windowed fit with a robust loss (the command line's
-# --robust_loss sets the marker loss and the per-frame IK's), the third the per-frame IK.
+# The keywords are the flags' names (both come from the option table). Fewer rounds than the
+# default keep the test short; one term option shows the registry's values go through. The second
+# case is a windowed fit with a robust loss, the third the per-frame IK, the fourth the analyses:
+# the automatic lambda, the self-check and the uncertainty.
 CASES = [
     (3.0, ["--max_rounds=2", "--limit_weight=50", "--coarse_level=4"],
      dict(max_rounds=2, limit_weight=50, coarse_level=4)),
     (2.5, ["--max_rounds=1", "--window_seconds=1.5", "--window_overlap_seconds=0.5", "--robust_loss=huber",
            "--robust_scale_mm=30", "--lambda=1e-10", "--max_iterations=20"],
-     dict(max_rounds=1, window_seconds=1.5, overlap_seconds=0.5, marker_loss="huber", marker_loss_scale_m=30 * 1e-3,
-          frame_ik_loss="huber", frame_ik_loss_scale_m=30 * 1e-3, lambda_=1e-10, max_num_iterations=20)),
+     dict(max_rounds=1, window_seconds=1.5, window_overlap_seconds=0.5, robust_loss="huber", robust_scale_mm=30,
+          lambda_=1e-10, max_iterations=20)),
     (1.0, ["--method=sequential", "--restarts=2", "--seed=7", "--joint_limits=none"],
      dict(method="sequential", restarts=2, seed=7, joint_limits="none")),
+    (2.0, ["--lambda=auto", "--uncertainty", "--self_check=2"],
+     dict(lambda_="auto", uncertainty=True, self_check=2)),
 ]
 
 TIME_KEYS = {"seconds", "solver_seconds", "total_seconds"}
@@ -75,3 +78,31 @@ def test_fit_equals_command_line(tmp_path, end, flags, options):
         assert np.abs(ours - theirs).max() <= 1e-9 * scale, derivative
     if end == 3.0:
         assert result.coefficients.shape == (result.rounds[-1]["functions"], model.num_dofs)
+    if options.get("uncertainty"):
+        assert_same_analyses(result, cli, out)
+    else:
+        assert result.uncertainty is None and result.self_check is None and result.lambda_selection is None
+
+
+def assert_same_analyses(result, cli, out):
+    # sigma on the output times, as the command's trajectory_std.csv (no limit mapping: unscaled).
+    header = (out / "trajectory_std.csv").read_text().splitlines()[0].split(",")
+    assert header[1:] == result.dof_names
+    table = np.loadtxt(out / "trajectory_std.csv", delimiter=",", skiprows=1)
+    sigma = result.uncertainty["sigma"]
+    assert sigma.shape == (table.shape[0], len(result.dof_names))
+    # The file has 9 significant digits.
+    assert np.allclose(result.uncertainty["times"], table[:, 0], rtol=1e-8, atol=0)
+    assert np.abs(sigma - table[:, 1:]).max() <= 1e-9 * max(1.0, np.abs(table[:, 1:]).max())
+    ours = out.parent / "python"
+    result.export(ours, "outputs")
+    assert (ours / "trajectory_std.csv").read_text() == (out / "trajectory_std.csv").read_text()
+    assert result.uncertainty["residual_sigma_m"] == pytest.approx(cli["uncertainty"]["residual_sigma_m"], rel=1e-9)
+    chosen = [w["lambda"] for w in result.lambda_selection["windows"]]
+    assert chosen == pytest.approx([w["lambda"] for w in cli["lambda_selection"]["windows"]], rel=1e-9)
+    assert result.self_check["samples"] == cli["self_check"]["samples"]
+    assert result.self_check["fit_rms_m"] == pytest.approx(cli["self_check"]["fit_rms_m"], rel=1e-9)
+    for name in ("outliers", "swaps", "dropouts", "bridged_intervals"):
+        assert result.data_quality[name] == cli["data_quality"]["counts"][name], name
+    assert result.data_quality["median_residual_m"] == pytest.approx(cli["data_quality"]["median_residual_m"],
+                                                                     rel=1e-9)

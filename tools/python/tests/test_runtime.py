@@ -28,7 +28,7 @@ def test_progress_counts_windows(model):
     markers = wavefit.read_markers(wavefit_clip(), end=2.0)
     rounds = []
     result = wavefit.fit(markers, model, progress=rounds.append, max_rounds=1, window_seconds=1.0,
-                         overlap_seconds=0.25)
+                         window_overlap_seconds=0.25)
     assert result.num_windows == 3 and result.trajectory.kind == "blended"
     assert [r["window"] for r in rounds] == [0, 1, 2]
     assert len(result.coefficients) == 3
