@@ -18,9 +18,12 @@ struct ProgressRaised {};
 
 std::string NoteKindName(core::NoteKind kind) {
   switch (kind) {
-    case core::NoteKind::kProgress: return "progress";
-    case core::NoteKind::kRemark: return "remark";
-    case core::NoteKind::kWarning: return "warning";
+    case core::NoteKind::kProgress:
+      return "progress";
+    case core::NoteKind::kRemark:
+      return "remark";
+    case core::NoteKind::kWarning:
+      return "warning";
   }
   return "remark";
 }
@@ -44,7 +47,9 @@ class FitEvents {
     events.on_note = [this](const std::string& line, core::NoteKind kind) {
       out_->notes.emplace_back(NoteKindName(kind), line);
     };
-    events.on_summary = [this](const std::string& line) { out_->notes.emplace_back("summary", line); };
+    events.on_summary = [this](const std::string& line) {
+      out_->notes.emplace_back("summary", line);
+    };
     return events;
   }
 
@@ -64,7 +69,8 @@ class FitEvents {
   void Window(const core::WindowSummary& window, int num_windows) {
     const std::vector<core::RoundSummary>& rounds = out_->fit.fit.rounds;
     bool ok = true;
-    for (; ok && delivered_ < rounds.size(); ++delivered_) ok = Deliver(rounds[delivered_], window.index);
+    for (; ok && delivered_ < rounds.size(); ++delivered_)
+      ok = Deliver(rounds[delivered_], window.index);
     if (ok) ok = Deliver(nullptr, window.index);
     window_ = window.index + 1;
     if (!ok && std::min(num_threads_, num_windows) <= 1) throw ProgressRaised();
@@ -133,10 +139,12 @@ py::list RegisteredTerms() {
   for (const auto& term : tools::RegisteredTerms()) {
     py::list flags;
     for (const auto& flag : term.flags) {
-      flags.append(py::dict(py::arg("name") = flag.name, py::arg("default") = flag.default_value,
+      flags.append(py::dict(py::arg("name") = flag.name,
+                            py::arg("default") = flag.default_value,
                             py::arg("help") = flag.help));
     }
-    terms.append(py::dict(py::arg("name") = term.name, py::arg("summary") = term.summary,
+    terms.append(py::dict(py::arg("name") = term.name,
+                          py::arg("summary") = term.summary,
                           py::arg("options") = flags));
   }
   return terms;

@@ -32,14 +32,17 @@ py::dict RoundDict(const core::RoundSummary& round, int window) {
 namespace {
 
 std::vector<double> OutputGrid(const PyFitResult& r, double rate) {
-  if (!std::isfinite(rate) || rate < 0 || rate > 1e5) ThrowValue("rate must be between 0 and 100000 Hz");
+  if (!std::isfinite(rate) || rate < 0 || rate > 1e5)
+    ThrowValue("rate must be between 0 and 100000 Hz");
   return core::OutputTimes(r.fit.observations, rate);
 }
 
 py::object Coefficients(const PyFitResult& r) {
   auto one = [](const core::Trajectory* t) -> py::object {
-    if (auto* b = dynamic_cast<const core::BasisTrajectory*>(t)) return MatrixToArray(b->coefficients());
-    if (auto* s = dynamic_cast<const core::SampledTrajectory*>(t)) return MatrixToArray(s->samples());
+    if (auto* b = dynamic_cast<const core::BasisTrajectory*>(t))
+      return MatrixToArray(b->coefficients());
+    if (auto* s = dynamic_cast<const core::SampledTrajectory*>(t))
+      return MatrixToArray(s->samples());
     return py::none();
   };
   const core::Trajectory* t = r.fit.fit.trajectory.get();
@@ -95,8 +98,10 @@ py::object Jacobian(const PyFitResult& r) {
       values.push_back(it.value());
     }
   }
-  return py::make_tuple(py::array_t<int>(rows.size(), rows.data()), py::array_t<int>(cols.size(), cols.data()),
-                        VectorToArray(values), py::make_tuple(J.rows(), J.cols()));
+  return py::make_tuple(py::array_t<int>(rows.size(), rows.data()),
+                        py::array_t<int>(cols.size(), cols.data()),
+                        VectorToArray(values),
+                        py::make_tuple(J.rows(), J.cols()));
 }
 
 // The files of `wavefit fit --out=DIR` for this fit, as the fit's request asked for them unless
@@ -111,8 +116,9 @@ void WriteOutputs(PyFitResult& r,
     request.rate = rate.cast<double>();
     OutputGrid(r, request.rate);
     if (request.uncertainty && request.rate != r.request.rate) {
-      ThrowValue("rate: the uncertainty is on the fit's output times; write the outputs at its rate (" +
-                 std::to_string(r.request.rate) + " Hz) or fit with rate=...");
+      ThrowValue(
+          "rate: the uncertainty is on the fit's output times; write the outputs at its rate (" +
+          py::str("{:g}").format(r.request.rate).cast<std::string>() + " Hz) or fit with rate=...");
     }
   }
   if (!limit_mapping.is_none()) {
@@ -137,7 +143,10 @@ void WriteUnitreeCsv(const PyFitResult& r, const std::string& path, double rate)
   Check(core::WriteUnitreeCsv(path, r.fit.model, q, &error), error);
 }
 
-void WriteTrajectoryCsv(const PyFitResult& r, const std::string& path, double rate, int derivative) {
+void WriteTrajectoryCsv(const PyFitResult& r,
+                        const std::string& path,
+                        double rate,
+                        int derivative) {
   if (derivative < 0 || derivative > 2) ThrowValue("derivative must be 0, 1 or 2");
   const std::vector<double> times = OutputGrid(r, rate);
   const Eigen::MatrixXd q = r.fit.fit.trajectory->Evaluate(times, derivative);
@@ -163,8 +172,9 @@ std::shared_ptr<PyModel> FittedModel(const std::shared_ptr<PyFitResult>& r) {
 void BindFitResult(py::module_& m) {
   using R = const PyFitResult&;
   py::class_<PyFitResult, std::shared_ptr<PyFitResult>>(m, "FitResult")
-      .def_property_readonly("trajectory",
-                             [](R r) { return std::make_shared<PyTrajectory>(PyTrajectory{r.fit.fit.trajectory}); })
+      .def_property_readonly(
+          "trajectory",
+          [](R r) { return std::make_shared<PyTrajectory>(PyTrajectory{r.fit.fit.trajectory}); })
       .def_property_readonly("coefficients", &Coefficients)
       .def_property_readonly("rounds", &Rounds)
       .def_property_readonly("windows", &Windows)
@@ -175,8 +185,10 @@ void BindFitResult(py::module_& m) {
       .def_property_readonly("final_cost", [](R r) { return r.fit.fit.final_cost; })
       .def_property_readonly("tolerance_m", [](R r) { return r.fit.fit.tolerance_m; })
       .def_property_readonly("total_seconds", [](R r) { return r.fit.fit.total_seconds; })
-      .def_property_readonly("num_windows", [](R r) { return std::max<size_t>(1, r.fit.windows.size()); })
-      .def_property_readonly("underdetermined_frames", [](R r) { return r.fit.fit.underdetermined_frames; })
+      .def_property_readonly("num_windows",
+                             [](R r) { return std::max<size_t>(1, r.fit.windows.size()); })
+      .def_property_readonly("underdetermined_frames",
+                             [](R r) { return r.fit.fit.underdetermined_frames; })
       .def_property_readonly("term_parameters", [](R r) { return r.fit.fit.term_parameters; })
       .def_property_readonly("unmatched_labels", [](R r) { return r.fit.unmatched_labels; })
       .def_property_readonly("missing_markers", [](R r) { return r.fit.missing_markers; })
@@ -186,11 +198,13 @@ void BindFitResult(py::module_& m) {
       .def_property_readonly("self_check", &SelfCheckDict)
       .def_property_readonly("uncertainty", &UncertaintyDict)
       .def_property_readonly("data_quality", &DataQualityDict)
-      .def_property_readonly("frame_times", [](R r) { return VectorToArray(r.fit.observations.times); })
+      .def_property_readonly("frame_times",
+                             [](R r) { return VectorToArray(r.fit.observations.times); })
       .def_property_readonly("dof_names", [](R r) { return r.fit.model.dof_names(); })
       .def_property_readonly("marker_rms_m",
                              [](R r) {
-                               return core::ComputeFitErrors(r.fit.model, r.fit.observations, *r.fit.fit.trajectory)
+                               return core::ComputeFitErrors(
+                                          r.fit.model, r.fit.observations, *r.fit.fit.trajectory)
                                    .marker_rms_m;
                              })
       .def("write_outputs",
@@ -205,13 +219,17 @@ void BindFitResult(py::module_& m) {
            py::arg("path"),
            py::arg("rate") = 0.0,
            py::arg("derivative") = 0)
-      .def("write_coefficients_json",
-           [](R r, const std::string& path) {
-             std::string error;
-             Check(core::WriteTrajectoryJson(*r.fit.fit.trajectory, path, &error), error);
-           },
-           py::arg("path"))
-      .def("output_times", [](R r, double rate) { return VectorToArray(OutputGrid(r, rate)); }, py::arg("rate") = 0.0)
+      .def(
+          "write_coefficients_json",
+          [](R r, const std::string& path) {
+            std::string error;
+            Check(core::WriteTrajectoryJson(*r.fit.fit.trajectory, path, &error), error);
+          },
+          py::arg("path"))
+      .def(
+          "output_times",
+          [](R r, double rate) { return VectorToArray(OutputGrid(r, rate)); },
+          py::arg("rate") = 0.0)
       .def_property_readonly("model", &FittedModel);
 }
 

@@ -21,23 +21,27 @@ std::shared_ptr<PyMarkers> MarkersFromArrays(const py::handle& positions_in,
   if (positions.ndim() != 3 || positions.shape(2) != 3) {
     std::ostringstream message;
     message << "positions must have shape (T, M, 3) (frames, markers, xyz in metres), got (";
-    for (py::ssize_t i = 0; i < positions.ndim(); ++i) message << (i ? ", " : "") << positions.shape(i);
+    for (py::ssize_t i = 0; i < positions.ndim(); ++i)
+      message << (i ? ", " : "") << positions.shape(i);
     message << (positions.ndim() == 1 ? ",)" : ")");
     ThrowValue(message.str());
   }
   const py::ssize_t frames = positions.shape(0), markers = positions.shape(1);
   if (static_cast<size_t>(markers) != labels.size()) {
-    ThrowValue("labels must name each of the " + std::to_string(markers) + " markers of positions, got " +
-               std::to_string(labels.size()) + " labels");
+    ThrowValue("labels must name each of the " + std::to_string(markers) +
+               " markers of positions, got " + std::to_string(labels.size()) + " labels");
   }
   std::set<std::string> seen;
   for (const std::string& label : labels) {
     if (label.empty()) ThrowValue("labels must not be empty");
     if (!seen.insert(label).second) ThrowValue("label '" + label + "' is given twice");
   }
-  if (frames < 2) ThrowValue("positions must have at least 2 frames, got " + std::to_string(frames));
-  if (!std::isfinite(rate) || rate <= 0) ThrowValue("rate must be a positive number of frames per second");
-  if (!std::isfinite(start_time) || start_time < 0) ThrowValue("start_time must be finite and >= 0 s");
+  if (frames < 2)
+    ThrowValue("positions must have at least 2 frames, got " + std::to_string(frames));
+  if (!std::isfinite(rate) || rate <= 0)
+    ThrowValue("rate must be a positive number of frames per second");
+  if (!std::isfinite(start_time) || start_time < 0)
+    ThrowValue("start_time must be finite and >= 0 s");
   auto data = std::make_shared<io::MarkerData>();
   // The name the library's messages give the data ("<arrays>: no visible observation ...").
   data->source = kArraysSource;
@@ -61,7 +65,8 @@ std::shared_ptr<PyMarkers> MarkersFromArrays(const py::handle& positions_in,
     data->visible[i] = 1;
     ++visible;
   }
-  if (visible == 0) ThrowValue("positions has no visible marker: no markers, or every value is NaN");
+  if (visible == 0)
+    ThrowValue("positions has no visible marker: no markers, or every value is NaN");
   return std::make_shared<PyMarkers>(PyMarkers{data});
 }
 
@@ -95,7 +100,8 @@ void BindMarkers(py::module_& m) {
            py::arg("start_time") = 0.0,
            "Markers from arrays: positions (T, M, 3) in metres, NaN where a marker is missing;\n"
            "labels, one per marker; rate in frames per second; start_time of frame 0, s.")
-      .def_property_readonly("positions", [](const PyMarkers& m) { return MarkerPositionArray(*m.data); })
+      .def_property_readonly("positions",
+                             [](const PyMarkers& m) { return MarkerPositionArray(*m.data); })
       .def_property_readonly("labels", [](const PyMarkers& m) { return m.data->names; })
       .def_property_readonly("rate", [](const PyMarkers& m) { return m.data->rate; })
       .def_property_readonly("start_time", [](const PyMarkers& m) { return m.data->start_time; })
@@ -106,7 +112,8 @@ void BindMarkers(py::module_& m) {
         for (int k = 0; k < m.data->num_frames(); ++k) times.push_back(m.data->time(k));
         return VectorToArray(times);
       });
-  m.def("read_markers", &ReadMarkers, py::arg("path"), py::arg("start") = 0.0, py::arg("end") = -1.0);
+  m.def(
+      "read_markers", &ReadMarkers, py::arg("path"), py::arg("start") = 0.0, py::arg("end") = -1.0);
 }
 
 }  // namespace wavefit::python

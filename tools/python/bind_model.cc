@@ -14,7 +14,9 @@ namespace wavefit::python {
 namespace {
 
 // q as T x DOF rows from a (DOF,) or (T, DOF) array; `single` says which it was.
-Eigen::MatrixXd ConfigurationRows(const kinematics::Model& model, const py::handle& q_in, bool* single) {
+Eigen::MatrixXd ConfigurationRows(const kinematics::Model& model,
+                                  const py::handle& q_in,
+                                  bool* single) {
   Array q = Array::ensure(q_in);
   if (!q) ThrowValue("q must be an array of numbers");
   const int dofs = model.num_dofs();
@@ -94,7 +96,8 @@ py::array_t<double> BodyPoses(const PyModel& m, const py::handle& q_in) {
   bool single = false;
   const Eigen::MatrixXd q = ConfigurationRows(*m.model, q_in, &single);
   const py::ssize_t frames = q.rows(), bodies = m.model->num_bodies();
-  py::array_t<double> out({frames, bodies, static_cast<py::ssize_t>(4), static_cast<py::ssize_t>(4)});
+  py::array_t<double> out(
+      {frames, bodies, static_cast<py::ssize_t>(4), static_cast<py::ssize_t>(4)});
   double* p = out.mutable_data();
   kinematics::ModelData data(*m.model);
   for (py::ssize_t k = 0; k < frames; ++k) {
@@ -114,27 +117,30 @@ py::array_t<double> BodyPoses(const PyModel& m, const py::handle& q_in) {
 
 void BindModel(py::module_& m) {
   py::class_<PyModel, std::shared_ptr<PyModel>>(m, "Model")
-      .def_static("from_urdf",
-                  &FromUrdf,
-                  py::arg("urdf"),
-                  py::arg("markerset") = py::none(),
-                  py::arg("link_scales") = py::none(),
-                  py::arg("scale") = 1.0,
-                  "The model of a URDF, scaled uniformly by `scale` and per link by the CSV `link_scales`\n"
-                  "(link,scale), with the markers of the CSV `markerset` (marker,link,x,y,z[,weight]).\n"
-                  "Raises ValueError naming the file and line for a bad file.")
+      .def_static(
+          "from_urdf",
+          &FromUrdf,
+          py::arg("urdf"),
+          py::arg("markerset") = py::none(),
+          py::arg("link_scales") = py::none(),
+          py::arg("scale") = 1.0,
+          "The model of a URDF, scaled uniformly by `scale` and per link by the CSV `link_scales`\n"
+          "(link,scale), with the markers of the CSV `markerset` (marker,link,x,y,z[,weight]).\n"
+          "Raises ValueError naming the file and line for a bad file.")
       .def_property_readonly("dof_names", [](const PyModel& m) { return m.model->dof_names(); })
       .def_property_readonly("num_dofs", [](const PyModel& m) { return m.model->num_dofs(); })
       .def_property_readonly("marker_names",
                              [](const PyModel& m) {
                                std::vector<std::string> names;
-                               for (const auto& marker : m.model->markers()) names.push_back(marker.name);
+                               for (const auto& marker : m.model->markers())
+                                 names.push_back(marker.name);
                                return names;
                              })
       .def_property_readonly("body_names",
                              [](const PyModel& m) {
                                std::vector<std::string> names;
-                               for (const auto& body : m.model->bodies()) names.push_back(body.name);
+                               for (const auto& body : m.model->bodies())
+                                 names.push_back(body.name);
                                return names;
                              })
       .def_property_readonly("joint_limits", &JointLimits)

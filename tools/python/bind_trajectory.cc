@@ -41,27 +41,33 @@ py::array_t<double> QuaternionXyzw(const py::handle& r_in) {
 
 void BindTrajectory(py::module_& m) {
   py::class_<PyTrajectory, std::shared_ptr<PyTrajectory>>(m, "Trajectory")
-      .def("sample",
-           [](const PyTrajectory& t, const py::handle& times, int derivative) {
-             if (derivative < 0 || derivative > 2) ThrowValue("derivative must be 0, 1 or 2");
-             const std::vector<double> at = FiniteTimes(times);
-             return MatrixToArray(t.trajectory->Evaluate(at, derivative));
-           },
-           py::arg("times"),
-           py::arg("derivative") = 0,
-           "q, q' or q'' (derivative 0, 1, 2) at each time (s): (T, DOF), rad and m per s^d.\n"
-           "Times outside [start_time, end_time] are clamped.")
-      .def_property_readonly("dof_names", [](const PyTrajectory& t) { return t.trajectory->dof_names(); })
-      .def_property_readonly("start_time", [](const PyTrajectory& t) { return t.trajectory->start_time(); })
-      .def_property_readonly("end_time", [](const PyTrajectory& t) { return t.trajectory->end_time(); })
-      .def_property_readonly("duration", [](const PyTrajectory& t) { return t.trajectory->duration(); })
+      .def(
+          "sample",
+          [](const PyTrajectory& t, const py::handle& times, int derivative) {
+            if (derivative < 0 || derivative > 2) ThrowValue("derivative must be 0, 1 or 2");
+            const std::vector<double> at = FiniteTimes(times);
+            return MatrixToArray(t.trajectory->Evaluate(at, derivative));
+          },
+          py::arg("times"),
+          py::arg("derivative") = 0,
+          "q, q' or q'' (derivative 0, 1, 2) at each time (s): (T, DOF), rad and m per s^d.\n"
+          "Times outside [start_time, end_time] are clamped.")
+      .def_property_readonly("dof_names",
+                             [](const PyTrajectory& t) { return t.trajectory->dof_names(); })
+      .def_property_readonly("start_time",
+                             [](const PyTrajectory& t) { return t.trajectory->start_time(); })
+      .def_property_readonly("end_time",
+                             [](const PyTrajectory& t) { return t.trajectory->end_time(); })
+      .def_property_readonly("duration",
+                             [](const PyTrajectory& t) { return t.trajectory->duration(); })
       .def_property_readonly("kind", &Kind)
-      .def("write_json",
-           [](const PyTrajectory& t, const std::string& path) {
-             std::string error;
-             Check(core::WriteTrajectoryJson(*t.trajectory, path, &error), error);
-           },
-           py::arg("path"));
+      .def(
+          "write_json",
+          [](const PyTrajectory& t, const std::string& path) {
+            std::string error;
+            Check(core::WriteTrajectoryJson(*t.trajectory, path, &error), error);
+          },
+          py::arg("path"));
   m.def("load_trajectory", &LoadTrajectory, py::arg("path"));
   m.def("quaternion_xyzw", &QuaternionXyzw, py::arg("rotation_vectors"));
 }

@@ -28,12 +28,13 @@ const char* InputObject(const std::string& name) {
 std::string Keyword(const std::string& name) { return name == "lambda" ? "lambda_" : name; }
 
 bool IsBool(const py::handle& value) {
-  return py::isinstance<py::bool_>(value) || py::type::of(value).attr("__name__").cast<std::string>() == "bool_";
+  return py::isinstance<py::bool_>(value) ||
+         py::type::of(value).attr("__name__").cast<std::string>() == "bool_";
 }
 
 bool IsNumber(const py::handle& value) {
-  return !IsBool(value) &&
-         (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value) || py::hasattr(value, "__float__"));
+  return !IsBool(value) && (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value) ||
+                            py::hasattr(value, "__float__"));
 }
 
 // The shortest decimal is not needed, only an exact one: 17 significant digits read back as the
@@ -47,7 +48,8 @@ std::string DoubleText(const py::handle& value) {
 std::string StringText(const std::string& keyword, const py::handle& value) {
   if (py::isinstance<py::str>(value)) return value.cast<std::string>();
   // Paths (out, clean_markers, dump_jacobian) may be os.PathLike.
-  if (py::hasattr(value, "__fspath__")) return py::module_::import("os").attr("fspath")(value).cast<std::string>();
+  if (py::hasattr(value, "__fspath__"))
+    return py::module_::import("os").attr("fspath")(value).cast<std::string>();
   ThrowValue(keyword + " must be a string, got " + Repr(value));
 }
 
@@ -80,7 +82,8 @@ std::string OptionText(const core::OptionSpec& spec, const py::handle& value) {
 // A term's options are text to its factory, as on the command line.
 std::string TermText(const std::string& keyword, const py::handle& value) {
   if (py::isinstance<py::str>(value)) return value.cast<std::string>();
-  if (IsBool(value)) return py::bool_(py::reinterpret_borrow<py::object>(value)).cast<bool>() ? "true" : "false";
+  if (IsBool(value))
+    return py::bool_(py::reinterpret_borrow<py::object>(value)).cast<bool>() ? "true" : "false";
   if (IsNumber(value)) return DoubleText(value);
   ThrowValue(keyword + " must be a string or a number, got " + Repr(value));
 }
@@ -118,7 +121,8 @@ core::FitRequest FitRequestFromKeywords(const PyMarkers& markers,
   request.model_files.scale = model.scale;
   std::string error;
   if (!py::isinstance<py::str>(method)) ThrowValue("method must be a string, got " + Repr(method));
-  if (!core::SetFitOption("method", method.cast<std::string>(), "", &request, &error)) ThrowValue(error);
+  if (!core::SetFitOption("method", method.cast<std::string>(), "", &request, &error))
+    ThrowValue(error);
   tools::TermFlagValues term_values;
   for (const auto& [key, value] : keywords) {
     const std::string keyword = py::str(key).cast<std::string>();
@@ -131,10 +135,13 @@ core::FitRequest FitRequestFromKeywords(const PyMarkers& markers,
     if (spec == nullptr || name == "method") {
       ThrowValue("unknown option '" + keyword + "' (see wavefit.option_names())");
     }
-    if (const char* where = InputObject(name)) ThrowValue(name + " is not a keyword of fit(): " + where);
-    if (!core::SetFitOption(name, OptionText(*spec, value), "", &request, &error)) ThrowValue(error);
+    if (const char* where = InputObject(name))
+      ThrowValue(name + " is not a keyword of fit(): " + where);
+    if (!core::SetFitOption(name, OptionText(*spec, value), "", &request, &error))
+      ThrowValue(error);
   }
-  if (!tools::CreateTerms(term_values, &request.fit.terms, &error)) ThrowValue(WithoutDashes(error));
+  if (!tools::CreateTerms(term_values, &request.fit.terms, &error))
+    ThrowValue(WithoutDashes(error));
   if (!request.IsValid(&error)) ThrowValue(error);
   return request;
 }
@@ -142,7 +149,8 @@ core::FitRequest FitRequestFromKeywords(const PyMarkers& markers,
 std::vector<std::string> KeywordNames() {
   std::vector<std::string> names;
   for (const core::OptionSpec& spec : core::FitOptionTable()) {
-    if (InputObject(spec.name) == nullptr && spec.name != "method") names.push_back(Keyword(spec.name));
+    if (InputObject(spec.name) == nullptr && spec.name != "method")
+      names.push_back(Keyword(spec.name));
   }
   for (const auto& term : tools::RegisteredTerms()) {
     for (const auto& flag : term.flags) names.push_back(flag.name);

@@ -65,3 +65,17 @@ def test_gmr_pickle(result, model, tmp_path):
         np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
         np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], -2)
     assert np.allclose(R, model.body_poses(q)[:, 0, :3, :3], atol=1e-12)
+
+
+def test_out_writes_the_commands_files(model, short_clip, tmp_path):
+    # out="DIR" is --out=DIR: the pipeline writes the files, their report is the result's.
+    result = wavefit.fit(short_clip, model, max_rounds=1, out=tmp_path, rate=50.0)
+    for name in ("report.json", "trajectory.csv", "coefficients.json", "markers_fit.trc"):
+        assert (tmp_path / name).is_file(), name
+    written = json.loads((tmp_path / "report.json").read_text())
+    assert written["options"] == result.report["options"]
+    assert written["options"]["rate"] == 50.0 and written["options"]["max_rounds"] == 1
+    assert written["marker_rms_m"] == result.report["marker_rms_m"]
+    assert np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1).shape[0] == len(result.output_times(50))
+    assert result.lambda_selection is None and result.self_check is None and result.uncertainty is None
+    assert result.data_quality["outliers"] == written["data_quality"]["counts"]["outliers"]

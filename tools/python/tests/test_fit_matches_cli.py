@@ -106,3 +106,13 @@ def assert_same_analyses(result, cli, out):
         assert result.data_quality[name] == cli["data_quality"]["counts"][name], name
     assert result.data_quality["median_residual_m"] == pytest.approx(cli["data_quality"]["median_residual_m"],
                                                                      rel=1e-9)
+
+
+def test_keywords_are_the_commands_flags():
+    # Both are made from the option table (and the term registry): no keyword without its flag.
+    help_text = subprocess.run([str(BIN_DIR / "wavefit"), "fit", "--help"], capture_output=True, text=True)
+    flags = {line.split()[0][2:] for line in (help_text.stdout + help_text.stderr).splitlines()
+             if line.startswith("  --")}
+    keywords = {"lambda" if name == "lambda_" else name for name in wavefit.option_names()}
+    assert keywords <= flags, sorted(keywords - flags)
+    assert {"markers", "model", "markerset", "start", "end", "out"} <= flags
