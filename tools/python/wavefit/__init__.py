@@ -113,6 +113,9 @@ def fit(markers, model, method="wavelet", progress=None, **options):
 
     ``progress``: a callable given a dict after every round; an exception it raises stops the fit
     and is raised from here. Ctrl-C (a signal) stops the fit at the end of the current round.
+    (Windows fitted in parallel, num_threads > 1, give their rounds as each window is taken in,
+    and an error there is raised once the fit ends.) Warnings of the fit (a badly scaled model)
+    are Python warnings; every line ``wavefit fit`` would print is in ``result.notes``.
     The result also holds ``lambda_selection``, ``self_check``, ``uncertainty`` (with ``sigma``,
     (T, DOF) on the output times), ``data_quality`` and ``report`` (report.json as a dict).
     """
