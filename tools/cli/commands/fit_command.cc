@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "core/analysis/physics_report.h"
 #include "core/pipeline/fit_pipeline.h"
 #include "core/pipeline/fit_report.h"
 #include "core/pipeline/option_table.h"
