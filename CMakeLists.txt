@@ -38,9 +38,11 @@ if(WAVEFIT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Dependencies run one way: basis, kinematics (each on Eigen alone) <- residuals <- core <- tools,
-# with core/io (file formats) under core; inside core, fit <- analysis, setup, export, synth <-
-# pipeline (core/CMakeLists.txt).
+# Dependencies run one way: common (whole-file reading, the standard library alone) <- basis,
+# kinematics (Eigen; kinematics also urdfdom and common) <- residuals <- core <- tools, with
+# core/io (file formats, on common) under core; inside core, fit <- analysis, setup, export,
+# synth <- pipeline (core/CMakeLists.txt).
+add_subdirectory(common)
 add_subdirectory(core/io)
 add_subdirectory(basis)
 add_subdirectory(kinematics)

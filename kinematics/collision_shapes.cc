@@ -4,8 +4,8 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
+
+#include "common/read_file.h"
 
 namespace wavefit::kinematics {
 
@@ -106,14 +106,9 @@ bool LoadCollisionShapes(const std::string& path,
                          const Model& model,
                          std::vector<CollisionShape>* shapes,
                          std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = path + ": cannot open file";
-    return false;
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return LoadCollisionShapesString(buffer.str(), path, model, shapes, error);
+  std::string text;
+  if (!common::ReadTextFile(path, &text, error)) return false;
+  return LoadCollisionShapesString(text, path, model, shapes, error);
 }
 
 }  // namespace wavefit::kinematics

@@ -7,11 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <sstream>
 #include <unordered_map>
 
+#include "common/read_file.h"
 #include "kinematics/internal/model_access.h"
 
 namespace wavefit::kinematics {
@@ -294,18 +294,9 @@ bool LoadUrdf(const std::string& path,
     *error = path + ": is a directory, not a URDF file";
     return false;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = path + ": cannot open file";
-    return false;
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) {
-    *error = path + ": read error";
-    return false;
-  }
-  return LoadUrdfString(buffer.str(), path, options, model, error, warnings);
+  std::string text;
+  if (!common::ReadTextFile(path, &text, error)) return false;
+  return LoadUrdfString(text, path, options, model, error, warnings);
 }
 
 bool LoadUrdf(const std::string& path, Model* model, std::string* error) {

@@ -3,4 +3,5 @@ file(GLOB WAVEFIT_RESIDUALS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
   ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.h)
 if(WAVEFIT_RESIDUALS_SOURCES)
   wavefit_add_library(residuals SOURCES ${WAVEFIT_RESIDUALS_SOURCES} DEPS wavefit::basis wavefit::kinematics Ceres::ceres)
+  target_link_libraries(wavefit_residuals PRIVATE wavefit::common)
 endif()

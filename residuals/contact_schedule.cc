@@ -1,10 +1,11 @@
 #include "residuals/contact_schedule.h"
 
+#include "common/read_file.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -240,18 +241,9 @@ bool ParseContactSchedule(const std::string& text,
 bool ReadContactSchedule(const std::string& path,
                          std::vector<ScheduledStance>* stances,
                          std::string* error) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    *error = path + ": cannot open the contact schedule";
-    return false;
-  }
-  std::ostringstream text;
-  text << file.rdbuf();
-  if (file.bad()) {
-    *error = path + ": cannot read the contact schedule";
-    return false;
-  }
-  return ParseContactSchedule(text.str(), path, stances, error);
+  std::string text;
+  if (!common::ReadTextFile(path, &text, error, "the contact schedule")) return false;
+  return ParseContactSchedule(text, path, stances, error);
 }
 
 std::vector<StanceInterval> ScheduledIntervals(const std::vector<ScheduledStance>& stances,

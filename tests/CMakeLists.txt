@@ -7,6 +7,7 @@ target_compile_definitions(wavefit_test_support INTERFACE
   WAVEFIT_SHARED_DATA_DIR="${WAVEFIT_SHARED_DATA_DIR}"
   WAVEFIT_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 
+add_subdirectory(common)
 add_subdirectory(io)
 add_subdirectory(basis)
 add_subdirectory(kinematics)

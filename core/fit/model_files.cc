@@ -1,7 +1,7 @@
 #include "core/fit/model_files.h"
 
 #include "core/io/atomic_file.h"
-#include "core/io/c3d_reader.h"
+#include "common/read_file.h"
 #include "core/io/link_scales_table.h"
 #include "core/io/marker_set_table.h"
 #include "kinematics/marker_set.h"
@@ -84,7 +84,7 @@ bool LoadMarkerSet(const std::string& path,
     // The URDF's inertial origins place a marker of unknown offset near the middle of its segment;
     // a model built from text (its source only a name) has the bones alone.
     std::string urdf_text, unread;
-    if (!result.source().empty() && !io::ReadFileBytes(result.source(), &urdf_text, &unread)) urdf_text.clear();
+    if (!result.source().empty() && !common::ReadFileBytes(result.source(), &urdf_text, &unread)) urdf_text.clear();
     const std::vector<Eigen::Vector3d> centres = kinematics::SegmentCentres(result, urdf_text);
     std::vector<Eigen::Vector3d> p_BM;
     for (const kinematics::Marker& marker : result.markers()) p_BM.push_back(marker.p_BM);
@@ -105,7 +105,7 @@ bool WriteScaledUrdf(const kinematics::Model& model, const std::string& path, st
     return false;
   }
   std::string source_text;
-  if (!io::ReadFileBytes(model.source(), &source_text, error)) return false;
+  if (!common::ReadFileBytes(model.source(), &source_text, error)) return false;
   std::string urdf_text;
   if (!kinematics::ScaledUrdfText(model, source_text, &urdf_text, error)) return false;
   return io::WriteFileAtomically(path, urdf_text, error);

@@ -1,5 +1,6 @@
 #include "core/io/c3d_reader.h"
 
+#include "common/read_file.h"
 #include "core/io/internal/c3d_parameters.h"
 
 #include <algorithm>
@@ -7,7 +8,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <map>
@@ -104,7 +104,7 @@ bool C3dParser::Parse(MarkerData* data, std::string* error, C3dInfo* info) {
   long long data_start = h_data_start;
   if (Number("POINT:DATA_START", 0, &value, /*unsigned_int=*/true)) {
     long long parameter = 0;
-    // 2^40 blocks is far beyond any file ReadFileBytes accepts, and (block - 1) * 512 stays exact.
+    // 2^40 blocks is far beyond any file common::ReadFileBytes accepts, and (block - 1) * 512 stays exact.
     if (!ToInteger(value, 1, 1LL << 40, &parameter)) {
       return Fail("data start block (POINT:DATA_START) " + Format(value) + " is invalid", error);
     }
@@ -299,31 +299,6 @@ bool C3dParser::Parse(MarkerData* data, std::string* error, C3dInfo* info) {
 
 }  // namespace
 
-bool ReadFileBytes(const std::string& path, std::string* bytes, std::string* error, size_t max_bytes) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = path + ": cannot open file";
-    return false;
-  }
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) {
-    *error = path + ": cannot read file";
-    return false;
-  }
-  if (static_cast<unsigned long long>(size) > max_bytes) {
-    *error = path + ": file too large (" + std::to_string(size) + " bytes)";
-    return false;
-  }
-  in.seekg(0, std::ios::beg);
-  bytes->resize(static_cast<size_t>(size));
-  if (size > 0 && !in.read(&(*bytes)[0], size)) {
-    *error = path + ": cannot read file";
-    return false;
-  }
-  return true;
-}
-
 bool ParseC3d(const std::string& bytes,
               const std::string& name,
               MarkerData* data,
@@ -336,7 +311,7 @@ bool ParseC3d(const std::string& bytes,
 
 bool ReadC3d(const std::string& path, MarkerData* data, std::string* error, std::vector<std::string>* warnings) {
   std::string bytes;
-  if (!ReadFileBytes(path, &bytes, error)) return false;
+  if (!common::ReadFileBytes(path, &bytes, error)) return false;
   return ParseC3d(bytes, path, data, error, warnings);
 }
 

@@ -43,11 +43,4 @@ bool ParseC3d(const std::string& bytes,
               std::vector<std::string>* warnings = nullptr,
               C3dInfo* info = nullptr);
 
-/// Reads a whole file into `bytes`, refusing files above `max_bytes`.
-/// @returns false with `error` naming the path.
-bool ReadFileBytes(const std::string& path,
-                   std::string* bytes,
-                   std::string* error,
-                   size_t max_bytes = size_t{1} << 32);
-
 }  // namespace wavefit::io

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "common/read_file.h"
 #include "core/io/atomic_file.h"
-#include "core/io/c3d_reader.h"
 #include "core/io/csv.h"
 
 namespace wavefit::io {
@@ -200,7 +200,7 @@ bool ParseTrc(const std::string& text, const std::string& name, MarkerData* data
 
 bool ReadTrc(const std::string& path, MarkerData* data, std::string* error) {
   std::string text;
-  if (!ReadFileBytes(path, &text, error)) return false;
+  if (!common::ReadFileBytes(path, &text, error)) return false;
   return ParseTrc(text, path, data, error);
 }
 

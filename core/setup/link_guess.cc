@@ -8,7 +8,7 @@
 #include <limits>
 #include <set>
 
-#include "core/io/c3d_reader.h"
+#include "common/read_file.h"
 #include "kinematics/limbs.h"
 #include "kinematics/marker_set.h"
 
@@ -255,7 +255,7 @@ std::vector<LinkGuess> GuessLinks(const kinematics::Model& model,
     }
     if (best_frame >= 0) {
       std::string urdf_text, unread;
-      if (!model.source().empty() && !io::ReadFileBytes(model.source(), &urdf_text, &unread)) urdf_text.clear();
+      if (!model.source().empty() && !common::ReadFileBytes(model.source(), &urdf_text, &unread)) urdf_text.clear();
       const std::vector<Eigen::Vector3d> centres = kinematics::SegmentCentres(model, urdf_text);
       std::vector<Eigen::Vector3d> x, y;
       for (int n : named) {

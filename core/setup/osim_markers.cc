@@ -6,7 +6,7 @@
 #include <functional>
 #include <sstream>
 
-#include "core/io/c3d_reader.h"
+#include "common/read_file.h"
 #include "core/io/csv.h"
 
 namespace wavefit::core {
@@ -152,7 +152,7 @@ bool ConvertOsimMarkers(const std::string& path,
                         std::string* error) {
   auto parse = [error](const std::string& file, TiXmlDocument* doc) {
     std::string text;
-    if (!io::ReadFileBytes(file, &text, error)) return false;
+    if (!common::ReadFileBytes(file, &text, error)) return false;
     doc->Parse(text.c_str());
     if (doc->Error() || doc->RootElement() == nullptr) {
       *error = file + ": not an XML file (" + doc->ErrorDesc() + ")";

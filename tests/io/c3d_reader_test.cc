@@ -13,6 +13,7 @@
 #include <optional>
 #include <random>
 
+#include "common/read_file.h"
 #include "core/io/marker_data.h"
 #include "core/io/trc.h"
 #include "tests/test_paths.h"
@@ -213,7 +214,7 @@ using ::wavefit::testing::SharedDataPath;
 
 std::string Bytes(const std::string& path) {
   std::string bytes, error;
-  EXPECT_TRUE(ReadFileBytes(path, &bytes, &error)) << error;
+  EXPECT_TRUE(common::ReadFileBytes(path, &bytes, &error)) << error;
   return bytes;
 }
 

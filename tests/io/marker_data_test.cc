@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "common/read_file.h"
 #include "core/io/c3d_reader.h"
 #include "tests/test_paths.h"
 
@@ -102,7 +103,7 @@ TEST(ReadMarkers, DispatchesOnExtensionCaseInsensitivelyOrOnContent) {
   const std::string path = ::wavefit::testing::SharedDataPath("c3d/cmu/85_02.c3d");
   WAVEFIT_REQUIRE_SHARED_DATA(path);
   std::string bytes, error;
-  ASSERT_TRUE(ReadFileBytes(path, &bytes, &error)) << error;
+  ASSERT_TRUE(common::ReadFileBytes(path, &bytes, &error)) << error;
   for (const std::string name : {"upper.C3D", "no_extension"}) {
     const std::string copy = ::testing::TempDir() + name;
     std::ofstream(copy, std::ios::binary) << bytes;

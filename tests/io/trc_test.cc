@@ -6,6 +6,7 @@
 #include <fstream>
 #include <random>
 
+#include "common/read_file.h"
 #include "core/io/c3d_reader.h"
 #include "core/io/marker_data.h"
 #include "tests/test_paths.h"
@@ -137,7 +138,7 @@ TEST(ReadTrc, TruncatedAndMutatedRealFilesNeverCrash) {
   const std::string path = SharedDataPath("opensim/core_c3d/dataWithBlanksForMissingMarkers.trc");
   WAVEFIT_REQUIRE_SHARED_DATA(path);
   std::string text, error;
-  ASSERT_TRUE(ReadFileBytes(path, &text, &error)) << error;
+  ASSERT_TRUE(common::ReadFileBytes(path, &text, &error)) << error;
   std::mt19937 rng(7);
   for (size_t cut : {size_t{0}, size_t{10}, size_t{100}, size_t{300}, size_t{900}, text.size() / 2, text.size() - 30}) {
     MarkerData data;

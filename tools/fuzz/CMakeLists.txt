@@ -4,7 +4,7 @@
 #     (tools/CMakeLists.txt adds this folder), then build the *_fuzzer targets only;
 #   * standalone, needing only Eigen, glog and nlohmann-json (what .ci/run uses, so the fuzzers do
 #     not depend on the rest of the tree building): cmake -S tools/fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++
-# The readers are compiled again here (wavefit_io_fuzz; basis/ and core/trajectory*.cc in
+# The readers are compiled again here (wavefit_io_fuzz with common/; basis/ and core/trajectory*.cc in
 # wavefit_trajectory_fuzz) with coverage instrumentation for libFuzzer.
 # regressions/<fuzzer>/ holds the inputs of past findings: `<fuzzer> regressions/<fuzzer>/*` runs
 # them once each; tests/fuzz runs them through the same entry points in the plain build.
@@ -33,7 +33,8 @@ endif()
 
 set(WAVEFIT_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 
-file(GLOB WAVEFIT_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${WAVEFIT_FUZZ_ROOT}/core/io/*.cc ${WAVEFIT_FUZZ_ROOT}/core/io/internal/*.cc)
+file(GLOB WAVEFIT_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${WAVEFIT_FUZZ_ROOT}/common/*.cc ${WAVEFIT_FUZZ_ROOT}/core/io/*.cc
+  ${WAVEFIT_FUZZ_ROOT}/core/io/internal/*.cc)
 add_library(wavefit_io_fuzz STATIC ${WAVEFIT_FUZZ_IO_SOURCES})
 target_include_directories(wavefit_io_fuzz PUBLIC ${WAVEFIT_FUZZ_ROOT})
 target_link_libraries(wavefit_io_fuzz PUBLIC Eigen3::Eigen)

@@ -5,11 +5,11 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <system_error>
 
+#include "common/read_file.h"
 #include "core/io/csv.h"
 
 namespace wavefit::tools::batch {
@@ -224,20 +224,11 @@ bool CheckManifestFiles(const Manifest& manifest, std::string* error) {
 }
 
 bool ReadManifest(const std::string& path, Manifest* manifest, std::string* error) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    *error = path + ": cannot open the manifest";
-    return false;
-  }
-  std::ostringstream text;
-  text << file.rdbuf();
-  if (file.bad()) {
-    *error = path + ": cannot read the manifest";
-    return false;
-  }
+  std::string text;
+  if (!common::ReadTextFile(path, &text, error, "the manifest")) return false;
   const size_t slash = path.rfind('/');
   const std::string base_dir = slash == std::string::npos ? "." : path.substr(0, slash == 0 ? 1 : slash);
-  return ParseManifest(text.str(), path, base_dir, manifest, error) && CheckManifestFiles(*manifest, error);
+  return ParseManifest(text, path, base_dir, manifest, error) && CheckManifestFiles(*manifest, error);
 }
 
 bool MatchGlob(const std::string& pattern, const std::string& path) {

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/read_file.h"
 #include "core/io/atomic_file.h"
 #include "core/io/marker_data.h"
 #include "core/fit/observations.h"
@@ -59,18 +59,6 @@ std::string ResolvePath(const std::string& path, const std::string& fit_dir) {
   return path;
 }
 
-bool ReadText(const std::string& path, std::string* text, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    *error = path + ": cannot open file";
-    return false;
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  *text = buffer.str();
-  return true;
-}
-
 // Everything one fit folder holds, loaded and checked against the model its report names.
 struct LoadedFit {
   kinematics::Model model;
@@ -92,7 +80,7 @@ bool LoadFit(const std::string& dir, LoadedFit* fit, std::string* error) {
     *error = dir + ": no fit here (no report.json; write one with wavefit fit --out=" + dir + ")";
     return false;
   }
-  if (!ReadText(report_path, &fit->report_text, error)) return false;
+  if (!common::ReadTextFile(report_path, &fit->report_text, error)) return false;
   const nlohmann::json report = nlohmann::json::parse(fit->report_text, nullptr, /*allow_exceptions=*/false);
   if (report.is_discarded() || !report.is_object()) {
     *error = report_path + ": not valid JSON";
