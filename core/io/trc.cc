@@ -53,14 +53,28 @@ std::string FileName(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
-}  // namespace
-
-bool ParseTrc(const std::string& text, const std::string& name, MarkerData* data, std::string* error) {
-  auto fail = [&](size_t line, const std::string& message) {
+// Errors as "NAME:LINE: message" (line 0: "NAME: message").
+struct TrcFail {
+  const std::string& name;
+  std::string* error;
+  bool operator()(size_t line, const std::string& message) const {
     *error = name + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + message;
     return false;
-  };
-  const std::vector<std::string> lines = Lines(text);
+  }
+};
+
+// What lines 1-3 say: the DataRate, NumFrames, NumMarkers and Units columns (matched by name).
+struct TrcHeader {
+  double rate = 0;
+  long long num_frames = 0, num_markers = 0;
+  std::string units;  // canonical: "mm", "cm" or "m"
+  double to_metres = 0;
+};
+
+bool ReadTrcHeader(const std::vector<std::string>& lines,
+                   size_t text_size,
+                   const TrcFail& fail,
+                   TrcHeader* header) {
   if (lines.empty()) return fail(0, "empty file");
   if (lines[0].rfind("PathFileType", 0) != 0) {
     return fail(1, "not a TRC file (first line does not start with PathFileType)");
@@ -78,62 +92,119 @@ bool ParseTrc(const std::string& text, const std::string& name, MarkerData* data
     return false;
   };
   std::string field;
-  double rate = 0;
   if (!value_of("DataRate", &field)) return fail(2, "header has no DataRate");
-  if (!ParseDouble(field, &rate) || !(rate > 0) || rate > 1e7) {
+  if (!ParseDouble(field, &header->rate) || !(header->rate > 0) || header->rate > 1e7) {
     return fail(3, "DataRate '" + field + "' is not a positive number");
   }
-  long long num_frames = 0, num_markers = 0;
+  long long& num_frames = header->num_frames;
+  long long& num_markers = header->num_markers;
   if (!value_of("NumFrames", &field)) return fail(2, "header has no NumFrames");
   if (!ParseInt(field, &num_frames) || num_frames < 0) return fail(3, "NumFrames '" + field + "' is not a count");
   if (!value_of("NumMarkers", &field)) return fail(2, "header has no NumMarkers");
   if (!ParseInt(field, &num_markers) || num_markers <= 0) {
     return fail(3, "NumMarkers '" + field + "' is not a positive count");
   }
-  std::string units = "mm";
   if (!value_of("Units", &field)) return fail(2, "header has no Units");
-  units = field;
-  std::string canonical;
-  const double to_metres = UnitsToMetres(units, &canonical);
-  if (to_metres == 0) return fail(3, "unknown Units '" + units + "' (expected mm, cm or m)");
+  header->to_metres = UnitsToMetres(field, &header->units);
+  if (header->to_metres == 0) return fail(3, "unknown Units '" + field + "' (expected mm, cm or m)");
   // Absurd counts: each marker needs at least 3 tab characters on every row and in the header.
-  if (static_cast<unsigned long long>(num_markers) > text.size() / 3 + 1) {
+  if (static_cast<unsigned long long>(num_markers) > text_size / 3 + 1) {
     return fail(3, "absurd NumMarkers " + std::to_string(num_markers) + " for a " +
-                       std::to_string(text.size()) + "-byte file");
+                       std::to_string(text_size) + "-byte file");
   }
   // Every data row holds at least 3 * NumMarkers + 1 tabs, so a NumFrames that cannot fit is a
-  // truncated file (and bounds the allocation below by the file size).
+  // truncated file (and bounds the allocation of the rows by the file size).
   if (static_cast<unsigned long long>(num_frames) * (3 * static_cast<unsigned long long>(num_markers) + 1) >
-      text.size()) {
+      text_size) {
     return fail(3, "truncated file: NumFrames " + std::to_string(num_frames) + " x NumMarkers " +
-                       std::to_string(num_markers) + " cannot fit in " + std::to_string(text.size()) + " bytes");
+                       std::to_string(num_markers) + " cannot fit in " + std::to_string(text_size) + " bytes");
   }
+  return true;
+}
 
-  // Marker-name row: "Frame#", "Time", then names; empty fields are layout, not names.
-  std::vector<std::string> name_fields = SplitAndTrim(lines[3], '\t');
+// The marker-name row (line 4): "Frame#", "Time", then names; empty fields are layout, not names.
+bool ReadMarkerNames(const std::string& line, const TrcHeader& header, const TrcFail& fail, MarkerData* out) {
+  std::vector<std::string> name_fields = SplitAndTrim(line, '\t');
   if (name_fields.size() < 2 || name_fields[0] != "Frame#") {
     return fail(4, "expected the marker-name row starting with Frame#");
   }
-  MarkerData out;
-  out.source = name;
-  out.source_units = canonical;
-  out.rate = rate;
   for (size_t i = 2; i < name_fields.size(); ++i) {
-    if (!name_fields[i].empty()) out.names.push_back(name_fields[i]);
+    if (!name_fields[i].empty()) out->names.push_back(name_fields[i]);
   }
-  if (static_cast<long long>(out.names.size()) != num_markers) {
-    return fail(4, "NumMarkers is " + std::to_string(num_markers) + " but the name row has " +
-                       std::to_string(out.names.size()) + " names");
+  if (static_cast<long long>(out->names.size()) != header.num_markers) {
+    return fail(4, "NumMarkers is " + std::to_string(header.num_markers) + " but the name row has " +
+                       std::to_string(out->names.size()) + " names");
   }
-  for (size_t i = 0; i < out.names.size(); ++i) {
+  for (size_t i = 0; i < out->names.size(); ++i) {
     for (size_t j = 0; j < i; ++j) {
-      if (out.names[i] == out.names[j]) return fail(4, "duplicate marker name '" + out.names[i] + "'");
+      if (out->names[i] == out->names[j]) return fail(4, "duplicate marker name '" + out->names[i] + "'");
     }
   }
-  const size_t m = out.names.size();
-  const size_t expected_fields = 2 + 3 * m;
+  return true;
+}
 
-  // Data rows follow the X1/Y1/Z1 row (line 5) and any blank lines.
+// One data row's fields: Frame#, Time and exactly 3 per marker (empty fields beyond are layout).
+bool CheckColumnCount(const std::vector<std::string>& fields,
+                      size_t markers,
+                      size_t line_number,
+                      const TrcFail& fail) {
+  const size_t expected_fields = 2 + 3 * markers;
+  if (fields.size() < expected_fields) {
+    return fail(line_number, "wrong column count: " + std::to_string(fields.size()) + " fields, expected " +
+                                 std::to_string(expected_fields) + " (Frame#, Time, 3 x " +
+                                 std::to_string(markers) + " markers)");
+  }
+  for (size_t i = expected_fields; i < fields.size(); ++i) {
+    if (!fields[i].empty()) {
+      return fail(line_number, "wrong column count: " + std::to_string(fields.size()) +
+                                   " fields, expected " + std::to_string(expected_fields));
+    }
+  }
+  return true;
+}
+
+// Appends one data row's markers to `positions` and `visible` (metres; missing: zero, not visible).
+bool ReadDataRow(const std::vector<std::string>& fields,
+                 const MarkerData& out,
+                 double to_metres,
+                 size_t line_number,
+                 const TrcFail& fail,
+                 std::vector<Eigen::Vector3d>* positions,
+                 std::vector<uint8_t>* visible) {
+  for (size_t k = 0; k < out.names.size(); ++k) {
+    double xyz[3];
+    bool missing = false;
+    for (int a = 0; a < 3; ++a) {
+      const std::string& f = fields[2 + 3 * k + a];
+      if (f.empty() || IsNan(f)) {
+        missing = true;
+        xyz[a] = 0;
+      } else if (!ParseDouble(f, &xyz[a])) {
+        return fail(line_number, "marker " + out.names[k] + ": '" + f + "' is not a number (column " +
+                                     std::to_string(3 + 3 * k + a) + ")");
+      }
+    }
+    // Exactly (0, 0, 0) is the "not tracked" sentinel of several exporters (the Hamner
+    // running trial's L.Bicep, and the C3D convention), never a real marker position.
+    if (!missing && xyz[0] == 0 && xyz[1] == 0 && xyz[2] == 0) missing = true;
+    if (missing) {
+      positions->push_back(Eigen::Vector3d::Zero());
+      visible->push_back(0);
+    } else {
+      positions->push_back(Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) * to_metres);
+      visible->push_back(1);
+    }
+  }
+  return true;
+}
+
+// The data rows: after the X1/Y1/Z1 row (line 5) and any blank lines, exactly NumFrames of them.
+bool ReadDataRows(const std::vector<std::string>& lines,
+                  const TrcHeader& header,
+                  const TrcFail& fail,
+                  MarkerData* out) {
+  const size_t m = out->names.size();
+  const long long num_frames = header.num_frames;
   std::vector<Eigen::Vector3d> positions;
   std::vector<uint8_t> visible;
   positions.reserve(static_cast<size_t>(num_frames) * m);
@@ -146,45 +217,12 @@ bool ParseTrc(const std::string& text, const std::string& name, MarkerData* data
       return fail(line_number, "more data rows than NumFrames " + std::to_string(num_frames));
     }
     const std::vector<std::string> fields = SplitAndTrim(lines[l], '\t');
-    if (fields.size() < expected_fields) {
-      return fail(line_number, "wrong column count: " + std::to_string(fields.size()) + " fields, expected " +
-                                   std::to_string(expected_fields) + " (Frame#, Time, 3 x " +
-                                   std::to_string(m) + " markers)");
-    }
-    for (size_t i = expected_fields; i < fields.size(); ++i) {
-      if (!fields[i].empty()) {
-        return fail(line_number, "wrong column count: " + std::to_string(fields.size()) +
-                                     " fields, expected " + std::to_string(expected_fields));
-      }
-    }
+    if (!CheckColumnCount(fields, m, line_number, fail)) return false;
     if (rows == 0) {
       double t0 = 0;
-      if (ParseDouble(fields[1], &t0)) out.file_first_time = t0;
+      if (ParseDouble(fields[1], &t0)) out->file_first_time = t0;
     }
-    for (size_t k = 0; k < m; ++k) {
-      double xyz[3];
-      bool missing = false;
-      for (int a = 0; a < 3; ++a) {
-        const std::string& f = fields[2 + 3 * k + a];
-        if (f.empty() || IsNan(f)) {
-          missing = true;
-          xyz[a] = 0;
-        } else if (!ParseDouble(f, &xyz[a])) {
-          return fail(line_number, "marker " + out.names[k] + ": '" + f + "' is not a number (column " +
-                                       std::to_string(3 + 3 * k + a) + ")");
-        }
-      }
-      // Exactly (0, 0, 0) is the "not tracked" sentinel of several exporters (the Hamner
-      // running trial's L.Bicep, and the C3D convention), never a real marker position.
-      if (!missing && xyz[0] == 0 && xyz[1] == 0 && xyz[2] == 0) missing = true;
-      if (missing) {
-        positions.push_back(Eigen::Vector3d::Zero());
-        visible.push_back(0);
-      } else {
-        positions.push_back(Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) * to_metres);
-        visible.push_back(1);
-      }
-    }
+    if (!ReadDataRow(fields, *out, header.to_metres, line_number, fail, &positions, &visible)) return false;
     ++rows;
   }
   if (rows < num_frames) {
@@ -192,8 +230,24 @@ bool ParseTrc(const std::string& text, const std::string& name, MarkerData* data
                                   std::to_string(rows) + " data rows");
   }
   if (rows == 0) return fail(lines.size(), "no data rows");
-  out.positions = std::move(positions);
-  out.visible = std::move(visible);
+  out->positions = std::move(positions);
+  out->visible = std::move(visible);
+  return true;
+}
+
+}  // namespace
+
+bool ParseTrc(const std::string& text, const std::string& name, MarkerData* data, std::string* error) {
+  const TrcFail fail{name, error};
+  const std::vector<std::string> lines = Lines(text);
+  TrcHeader header;
+  if (!ReadTrcHeader(lines, text.size(), fail, &header)) return false;
+  MarkerData out;
+  out.source = name;
+  out.source_units = header.units;
+  out.rate = header.rate;
+  if (!ReadMarkerNames(lines[3], header, fail, &out)) return false;
+  if (!ReadDataRows(lines, header, fail, &out)) return false;
   *data = std::move(out);
   return true;
 }
