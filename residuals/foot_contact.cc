@@ -310,110 +310,170 @@ std::vector<int> HeldStanceFrames(const Foot& foot,
   return held;
 }
 
-int FootContactTerm::AddTo(const TermContext& context) const {
+namespace {
+
+using BodyPoses = std::vector<std::vector<Eigen::Isometry3d>>;  // [frame][body]
+
+// Every body's pose per frame at the solve's starting point (the layout holds it before the
+// first evaluation), and the root's orientation R_WR per frame.
+void StartingBodyPoses(const TermContext& context, BodyPoses* X_WB, std::vector<Eigen::Matrix3d>* R_WR) {
   const kinematics::Model& model = *context.model;
-  // Body poses at the solve's starting point (the layout holds it before the first evaluation).
   const int frames = context.kinematics->num_frames();
-  std::vector<std::vector<Eigen::Isometry3d>> X_WB(frames);
-  std::vector<Eigen::Matrix3d> R_WR(frames);
+  X_WB->assign(frames, {});
+  R_WR->assign(frames, Eigen::Matrix3d::Identity());
   kinematics::ModelData data(model);
   Eigen::VectorXd q;
   for (int k = 0; k < frames; ++k) {
     const FrameBasis& basis = context.kinematics->basis(k);
     context.layout->Combine(basis.functions, basis.values, &q);
     kinematics::ForwardKinematics(model, q, &data);
-    X_WB[k] = data.X_WB;
-    R_WR[k] = data.X_WB[0].linear();
+    (*X_WB)[k] = data.X_WB;
+    (*R_WR)[k] = data.X_WB[0].linear();
   }
-  const Eigen::Vector3d up = options_.up.norm() > 0 ? options_.up.normalized() : WorldUp(R_WR);
-  const Eigen::Matrix3d U = UpFrame(up);
-  std::vector<Foot> feet;
-  Eigen::Vector3d ground_velocity;
-  std::vector<std::vector<StanceInterval>> stances;
-  std::string error;
-  if (!ResolveFootContact(
-          model, *context.observations, options_, up, &feet, &ground_velocity, &stances, &error)) {
-    LOG(WARNING) << "foot_contact: " << error << "; the term adds nothing";
-    return 0;
-  }
-  const bool given = !std::isnan(options_.ground_height);
-  double ground_height = options_.ground_height;
+}
+
+// The ground plane's height block: one plane for the whole clip, as the stances agree on it and
+// the markers place it. Held constant at the options' height when they give one.
+double* AddGroundBlock(const TermContext& context,
+                       const FootContactOptions& options,
+                       const std::vector<Foot>& feet,
+                       const std::vector<std::vector<StanceInterval>>& stances,
+                       const BodyPoses& X_WB,
+                       const Eigen::Vector3d& up) {
+  const bool given = !std::isnan(options.ground_height);
+  double ground_height = options.ground_height;
   if (!given) {
     ground_height = EstimateGroundHeight(
         feet, stances, [&](int frame, int body) { return X_WB[frame][body]; }, up);
     if (std::isnan(ground_height)) ground_height = 0;
   }
-  // One plane for the whole clip: the stances agree on it, the markers place it.
   double* ground = context.AddParameterBlock("foot_contact/ground_m", {ground_height});
   CHECK(ground != nullptr);
   if (given) {
-    *ground = options_.ground_height;
+    *ground = options.ground_height;
     context.problem->SetParameterBlockConstant(ground);
   }
+  return ground;
+}
+
+// Where the ground has carried a point since the stance began (a treadmill belt), in the
+// up frame's horizontal plane.
+struct GroundMotion {
+  Eigen::Matrix3d U;  // world to up frame
+  Eigen::Vector3d velocity;
+  Eigen::Vector2d Offset(const std::vector<double>& times, const StanceInterval& stance, int k) const {
+    return (U * velocity).head<2>() * (times[k] - times[stance.first]);
+  }
+};
+
+// Point `p` of `foot` held in one stance: an anchor block (its mean horizontal position over the
+// held frames) and one stance residual per held frame. @returns the residuals added.
+int AddStanceResiduals(const TermContext& context,
+                       const FootContactOptions& options,
+                       const Foot& foot,
+                       size_t p,
+                       const StanceInterval& stance,
+                       const BodyPoses& X_WB,
+                       const GroundMotion& motion,
+                       const Eigen::Vector3d& up,
+                       double* ground,
+                       std::vector<double*>* blocks) {
+  const ContactPoint& point = foot.points[p];
+  const int frames = context.kinematics->num_frames();
+  const std::vector<double>& times = context.observations->times;
+  const std::vector<int> held = HeldStanceFrames(
+      foot, point, stance, frames, [&](int k) { return X_WB[k][foot.body]; }, up, options.contact_height);
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (int k : held) {
+    sum += (motion.U * (X_WB[k][foot.body] * point.p_BP)).head<2>() - motion.Offset(times, stance, k);
+  }
+  VLOG(2) << "foot_contact: " << foot.link << " point " << p << ", stance frames " << stance.first << "-"
+          << stance.last << ": " << held.size() << " held, ground " << *ground << " m";
+  if (held.empty() || (options.slide_weight == 0 && options.ground_weight == 0)) return 0;
+  char name[160];
+  std::snprintf(name,
+                sizeof(name),
+                "foot_contact/anchor/%s/%.0f/%zu",
+                foot.link.c_str(),
+                1000 * times[stance.first],
+                p);
+  const Eigen::Vector2d mean = sum / static_cast<double>(held.size());
+  double* anchor = context.AddParameterBlock(name, {mean.x(), mean.y()});
+  CHECK(anchor != nullptr) << name;
+  for (int k : held) {
+    auto cost = FootContactResidual::Create(context.kinematics,
+                                            context.layout,
+                                            k,
+                                            foot.body,
+                                            point,
+                                            up,
+                                            FootContactResidual::Kind::kStance,
+                                            options.slide_weight,
+                                            options.ground_weight,
+                                            anchor,
+                                            motion.Offset(times, stance, k),
+                                            ground,
+                                            blocks);
+    context.problem->AddResidualBlock(cost.release(), nullptr, *blocks);
+  }
+  return static_cast<int>(held.size());
+}
+
+// The point kept above the ground in every frame. @returns the residuals added.
+int AddAboveGroundResiduals(const TermContext& context,
+                            const FootContactOptions& options,
+                            const Foot& foot,
+                            const ContactPoint& point,
+                            const Eigen::Vector3d& up,
+                            double* ground,
+                            std::vector<double*>* blocks) {
+  const int frames = context.kinematics->num_frames();
+  for (int k = 0; k < frames; ++k) {
+    auto cost = FootContactResidual::Create(context.kinematics,
+                                            context.layout,
+                                            k,
+                                            foot.body,
+                                            point,
+                                            up,
+                                            FootContactResidual::Kind::kAboveGround,
+                                            0,
+                                            options.floor_weight,
+                                            nullptr,
+                                            Eigen::Vector2d::Zero(),
+                                            ground,
+                                            blocks);
+    context.problem->AddResidualBlock(cost.release(), nullptr, *blocks);
+  }
+  return frames;
+}
+
+}  // namespace
+
+int FootContactTerm::AddTo(const TermContext& context) const {
+  BodyPoses X_WB;
+  std::vector<Eigen::Matrix3d> R_WR;
+  StartingBodyPoses(context, &X_WB, &R_WR);
+  const Eigen::Vector3d up = options_.up.norm() > 0 ? options_.up.normalized() : WorldUp(R_WR);
+  std::vector<Foot> feet;
+  GroundMotion motion;
+  motion.U = UpFrame(up);
+  std::vector<std::vector<StanceInterval>> stances;
+  std::string error;
+  if (!ResolveFootContact(
+          *context.model, *context.observations, options_, up, &feet, &motion.velocity, &stances, &error)) {
+    LOG(WARNING) << "foot_contact: " << error << "; the term adds nothing";
+    return 0;
+  }
+  double* ground = AddGroundBlock(context, options_, feet, stances, X_WB, up);
   int added = 0;
   std::vector<double*> blocks;
   for (size_t f = 0; f < feet.size(); ++f) {
-    const Foot& foot = feet[f];
-    for (size_t p = 0; p < foot.points.size(); ++p) {
-      const ContactPoint& point = foot.points[p];
+    for (size_t p = 0; p < feet[f].points.size(); ++p) {
       for (const StanceInterval& stance : stances[f]) {
-        const std::vector<double>& times = context.observations->times;
-        auto offset = [&](int k) -> Eigen::Vector2d {
-          return (U * ground_velocity).head<2>() * (times[k] - times[stance.first]);
-        };
-        const std::vector<int> held = HeldStanceFrames(
-            foot, point, stance, frames, [&](int k) { return X_WB[k][foot.body]; }, up, options_.contact_height);
-        Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-        for (int k : held) sum += (U * (X_WB[k][foot.body] * point.p_BP)).head<2>() - offset(k);
-        VLOG(2) << "foot_contact: " << foot.link << " point " << p << ", stance frames " << stance.first << "-"
-                << stance.last << ": " << held.size() << " held, ground " << *ground << " m";
-        if (held.empty() || (options_.slide_weight == 0 && options_.ground_weight == 0)) continue;
-        char name[160];
-        std::snprintf(name,
-                      sizeof(name),
-                      "foot_contact/anchor/%s/%.0f/%zu",
-                      foot.link.c_str(),
-                      1000 * context.observations->times[stance.first],
-                      p);
-        const Eigen::Vector2d mean = sum / static_cast<double>(held.size());
-        double* anchor = context.AddParameterBlock(name, {mean.x(), mean.y()});
-        CHECK(anchor != nullptr) << name;
-        for (int k : held) {
-          auto cost = FootContactResidual::Create(context.kinematics,
-                                                  context.layout,
-                                                  k,
-                                                  foot.body,
-                                                  point,
-                                                  up,
-                                                  FootContactResidual::Kind::kStance,
-                                                  options_.slide_weight,
-                                                  options_.ground_weight,
-                                                  anchor,
-                                                  offset(k),
-                                                  ground,
-                                                  &blocks);
-          context.problem->AddResidualBlock(cost.release(), nullptr, blocks);
-          ++added;
-        }
+        added += AddStanceResiduals(context, options_, feet[f], p, stance, X_WB, motion, up, ground, &blocks);
       }
       if (options_.floor_weight == 0) continue;
-      for (int k = 0; k < frames; ++k) {
-        auto cost = FootContactResidual::Create(context.kinematics,
-                                                context.layout,
-                                                k,
-                                                foot.body,
-                                                point,
-                                                up,
-                                                FootContactResidual::Kind::kAboveGround,
-                                                0,
-                                                options_.floor_weight,
-                                                nullptr,
-                                                Eigen::Vector2d::Zero(),
-                                                ground,
-                                                &blocks);
-        context.problem->AddResidualBlock(cost.release(), nullptr, blocks);
-        ++added;
-      }
+      added += AddAboveGroundResiduals(context, options_, feet[f], feet[f].points[p], up, ground, &blocks);
     }
   }
   return added;
