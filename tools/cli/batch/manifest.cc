@@ -93,6 +93,88 @@ std::string GlobRoot(const std::string& pattern) {
   return root.empty() ? "." : root;
 }
 
+// The manifest's columns (index in the header, -1 when absent).
+struct ManifestColumns {
+  int markers = -1, clip = -1, flagfile = -1, flags = -1;
+};
+
+// The header line. False with `message` (to be prefixed with the file and line) on an unknown or
+// repeated column or a missing 'markers' column.
+bool ParseHeader(const std::vector<std::string>& header, ManifestColumns* columns, std::string* message) {
+  for (size_t c = 0; c < header.size(); ++c) {
+    int* column = header[c] == "markers"    ? &columns->markers
+                  : header[c] == "clip"     ? &columns->clip
+                  : header[c] == "flagfile" ? &columns->flagfile
+                  : header[c] == "flags"    ? &columns->flags
+                                            : nullptr;
+    if (column == nullptr) {
+      *message = "unknown column '" + header[c] + "' (columns: clip, markers, flagfile, flags)";
+      return false;
+    }
+    if (*column >= 0) {
+      *message = "column '" + header[c] + "' appears twice";
+      return false;
+    }
+    *column = static_cast<int>(c);
+  }
+  if (columns->markers < 0) {
+    *message = "no 'markers' column in the header (columns: clip, markers, flagfile, flags)";
+    return false;
+  }
+  return true;
+}
+
+// The 'flags' field: words starting with '--', none of the flags batch sets itself.
+bool ParseFlags(const std::string& field, std::vector<std::string>* flags, std::string* message) {
+  std::istringstream words(field);
+  std::string flag;
+  while (words >> flag) {
+    if (flag.size() < 3 || flag.compare(0, 2, "--") != 0) {
+      *message = "flag '" + flag + "' does not start with '--' (flags are separated by spaces)";
+      return false;
+    }
+    const std::string name = flag.substr(2, flag.find('=') - 2);
+    if (name == "out" || name == "markers") {
+      *message = "flag --" + name + " is set by wavefit batch (use the 'markers' column; outputs go to --out/CLIP)";
+      return false;
+    }
+    flags->push_back(flag);
+  }
+  return true;
+}
+
+// One clip's row (fields already padded to the header's width): its markers file, clip id (given,
+// or made from the markers file's name), flagfile and flags.
+bool ParseRow(const std::vector<std::string>& fields,
+              const ManifestColumns& columns,
+              const std::string& base_dir,
+              ManifestRow* row,
+              std::string* message) {
+  const std::string& markers = fields[columns.markers];
+  if (markers.empty()) {
+    *message = "empty 'markers' field";
+    return false;
+  }
+  row->markers = Resolve(base_dir, markers);
+  if (columns.clip >= 0 && !fields[columns.clip].empty()) {
+    row->clip = fields[columns.clip];
+    if (!IsValidClipId(row->clip)) {
+      *message = "clip id '" + row->clip + "' may hold only letters, digits, '.', '_' and '-', not starting with '.'";
+      return false;
+    }
+  } else {
+    row->clip = SanitizeId(WithoutExtension(BaseName(markers)));
+    if (!IsValidClipId(row->clip)) {
+      *message = "no clip id can be made from markers file '" + markers + "'; add a 'clip' column";
+      return false;
+    }
+  }
+  if (columns.flagfile >= 0 && !fields[columns.flagfile].empty()) {
+    row->flagfile = Resolve(base_dir, fields[columns.flagfile]);
+  }
+  return columns.flags < 0 || ParseFlags(fields[columns.flags], &row->flags, message);
+}
+
 }  // namespace
 
 bool ParseManifest(const std::string& text,
@@ -106,9 +188,10 @@ bool ParseManifest(const std::string& text,
   std::string line;
   int line_number = 0;
   std::vector<std::string> header;
-  int markers_column = -1, clip_column = -1, flagfile_column = -1, flags_column = -1;
+  ManifestColumns columns;
   std::map<std::string, int> first_line_of_clip;
   auto at = [&](const std::string& message) { return path + ":" + std::to_string(line_number) + ": " + message; };
+  std::string message;
   while (std::getline(stream, line)) {
     ++line_number;
     const std::string trimmed = io::Trim(line);
@@ -116,24 +199,8 @@ bool ParseManifest(const std::string& text,
     std::vector<std::string> fields = io::SplitAndTrim(trimmed, ',');
     if (header.empty()) {
       header = fields;
-      for (size_t c = 0; c < header.size(); ++c) {
-        int* column = header[c] == "markers"    ? &markers_column
-                      : header[c] == "clip"     ? &clip_column
-                      : header[c] == "flagfile" ? &flagfile_column
-                      : header[c] == "flags"    ? &flags_column
-                                                : nullptr;
-        if (column == nullptr) {
-          *error = at("unknown column '" + header[c] + "' (columns: clip, markers, flagfile, flags)");
-          return false;
-        }
-        if (*column >= 0) {
-          *error = at("column '" + header[c] + "' appears twice");
-          return false;
-        }
-        *column = static_cast<int>(c);
-      }
-      if (markers_column < 0) {
-        *error = at("no 'markers' column in the header (columns: clip, markers, flagfile, flags)");
+      if (!ParseHeader(header, &columns, &message)) {
+        *error = at(message);
         return false;
       }
       continue;
@@ -146,43 +213,9 @@ bool ParseManifest(const std::string& text,
     ManifestRow row;
     row.index = static_cast<int>(manifest->rows.size());
     row.line = line_number;
-    const std::string& markers = fields[markers_column];
-    if (markers.empty()) {
-      *error = at("empty 'markers' field");
+    if (!ParseRow(fields, columns, base_dir, &row, &message)) {
+      *error = at(message);
       return false;
-    }
-    row.markers = Resolve(base_dir, markers);
-    if (clip_column >= 0 && !fields[clip_column].empty()) {
-      row.clip = fields[clip_column];
-      if (!IsValidClipId(row.clip)) {
-        *error = at("clip id '" + row.clip + "' may hold only letters, digits, '.', '_' and '-', not starting with '.'");
-        return false;
-      }
-    } else {
-      row.clip = SanitizeId(WithoutExtension(BaseName(markers)));
-      if (!IsValidClipId(row.clip)) {
-        *error = at("no clip id can be made from markers file '" + markers + "'; add a 'clip' column");
-        return false;
-      }
-    }
-    if (flagfile_column >= 0 && !fields[flagfile_column].empty()) {
-      row.flagfile = Resolve(base_dir, fields[flagfile_column]);
-    }
-    if (flags_column >= 0) {
-      std::istringstream words(fields[flags_column]);
-      std::string flag;
-      while (words >> flag) {
-        if (flag.size() < 3 || flag.compare(0, 2, "--") != 0) {
-          *error = at("flag '" + flag + "' does not start with '--' (flags are separated by spaces)");
-          return false;
-        }
-        const std::string name = flag.substr(2, flag.find('=') - 2);
-        if (name == "out" || name == "markers") {
-          *error = at("flag --" + name + " is set by wavefit batch (use the 'markers' column; outputs go to --out/CLIP)");
-          return false;
-        }
-        row.flags.push_back(flag);
-      }
     }
     const auto [first, inserted] = first_line_of_clip.emplace(row.clip, line_number);
     if (!inserted) {
