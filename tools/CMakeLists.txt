@@ -7,7 +7,7 @@ file(GLOB WAVEFIT_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 file(GLOB WAVEFIT_TERM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/terms/*.cc)
 add_subdirectory(cli/batch)
 add_library(wavefit_cli OBJECT cli/command.cc cli/flags.cc cli/term_registry.cc
-  cli/batch/options_hash.cc ${WAVEFIT_COMMAND_SOURCES} ${WAVEFIT_TERM_SOURCES})
+  cli/batch/options_hash.cc cli/batch/fit_process.cc ${WAVEFIT_COMMAND_SOURCES} ${WAVEFIT_TERM_SOURCES})
 target_compile_options(wavefit_cli PRIVATE ${WAVEFIT_WARNINGS})
 target_include_directories(wavefit_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(wavefit_cli PUBLIC wavefit::core wavefit_tools_batch gflags glog::glog)
