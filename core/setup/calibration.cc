@@ -17,6 +17,7 @@
 
 #include "core/io/atomic_file.h"
 #include "core/fit/model_files.h"
+#include "core/setup/internal/calibration_frames.h"
 #include "core/setup/scale_check.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/scaling.h"
@@ -25,192 +26,288 @@
 namespace wavefit::core {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using internal::AverageStandingFrame;
+using internal::CalibrationFrames;
+using internal::CheckObservations;
+using internal::JointRange;
+using internal::MakeGroups;
+using internal::MarkerErrors;
+using internal::SubsetOfFrames;
 
-// The name with its side token (l, r, left, right between underscores, any case) replaced by
-// "<side>", or "" when it has none.
-std::string SideFreeKey(const std::string& name) {
-  std::vector<std::string> tokens;
-  std::string token;
-  std::istringstream in(name);
-  while (std::getline(in, token, '_')) tokens.push_back(token);
-  bool found = false;
-  for (std::string& t : tokens) {
-    std::string lower = t;
-    std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (!found && (lower == "l" || lower == "r" || lower == "left" || lower == "right")) {
-      t = "<side>";
-      found = true;
-    }
-  }
-  if (!found) return "";
-  std::string key;
-  for (size_t i = 0; i < tokens.size(); ++i) key += (i ? "_" : "") + tokens[i];
-  return key;
+// The calibration frames' starting poses: per-frame IK with the model as given.
+bool StartingPoses(const kinematics::Model& model,
+                   const Observations& sub,
+                   const FrameIkOptions& ik_options,
+                   std::vector<Eigen::VectorXd>* poses,
+                   std::string* error) {
+  FrameIkResult ik;
+  if (!SolveFrameIk(model, sub, ik_options, &ik, error)) return false;
+  poses->resize(sub.num_frames());
+  for (int k = 0; k < sub.num_frames(); ++k) (*poses)[k] = ik.poses.row(k).transpose();
+  return true;
 }
 
-// Scale groups: joints with an offset from their parent body's origin, symmetric pairs merged.
-std::vector<ScaleGroup> MakeGroups(const kinematics::Model& model, bool symmetric) {
-  std::vector<ScaleGroup> groups;
-  std::map<std::string, int> by_key;
-  for (int j = 0; j < model.num_joints(); ++j) {
-    const double length = model.joint(j).X_PC.translation().norm();
-    if (!(length > 1e-6)) continue;
-    const std::string key = symmetric ? SideFreeKey(model.joint(j).name) : "";
-    auto it = key.empty() ? by_key.end() : by_key.find(key);
-    if (it != by_key.end()) {
-      ScaleGroup& group = groups[it->second];
-      group.name += "+" + model.joint(j).name;
-      group.joints.push_back(j);
-      group.length_before_m = std::hypot(group.length_before_m, length);
-      continue;
-    }
-    if (!key.empty()) by_key[key] = static_cast<int>(groups.size());
-    ScaleGroup group;
-    group.name = model.joint(j).name;
-    group.joints = {j};
-    group.length_before_m = length;
-    groups.push_back(group);
+// A static trial's geometry starts from the body scales its marker distances give (as
+// OpenSim's Scale tool): bones and offsets of each body in proportion, the median ratio for a
+// body without a marker pair.
+bool StaticStartModel(const kinematics::Model& model,
+                      const Observations& sub,
+                      const CalibrationOptions& options,
+                      kinematics::Model* scaled,
+                      std::string* error) {
+  *scaled = model;
+  const std::vector<SegmentScale> segments = CompareMarkerDistances(model, sub);
+  std::vector<double> ratios;
+  for (const SegmentScale& segment : segments) ratios.push_back(segment.ratio);
+  double median = 1;
+  if (!ratios.empty()) {
+    std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+    median = ratios[ratios.size() / 2];
   }
-  return groups;
+  std::vector<double> body_scales(model.num_bodies(), median);
+  for (const SegmentScale& segment : segments) body_scales[model.FindBody(segment.body)] = segment.ratio;
+  for (int b = 0; b < model.num_bodies(); ++b) {
+    body_scales[b] = model.body_scales()[b] * std::clamp(body_scales[b], options.min_scale, options.max_scale);
+  }
+  return kinematics::SetBodyScales(body_scales, scaled, error);
 }
 
-// Per-frame RMS of the given poses and geometry over `obs` (frames without observations: 0).
-void MarkerErrors(const kinematics::Model& model,
-                  const Observations& obs,
-                  const std::vector<Eigen::VectorXd>& poses,
-                  double* rms,
-                  double* mean_frame_rms,
-                  std::vector<double>* marker_rms) {
-  std::vector<Eigen::Vector3d> p_WM;
-  double total = 0;
-  int count = 0, frames = 0;
-  double frame_sum = 0;
-  std::vector<double> sum(model.num_markers(), 0.0);
-  std::vector<int> n(model.num_markers(), 0);
-  for (int k = 0; k < obs.num_frames(); ++k) {
-    const int begin = obs.frame_begin[k], end = obs.frame_begin[k + 1];
-    if (begin == end) continue;
-    kinematics::MarkerPositions(model, poses[k], &p_WM);
-    double frame_total = 0;
-    for (int i = begin; i < end; ++i) {
-      const Observation& o = obs.list[i];
-      const double e2 = (p_WM[o.marker] - o.y_W).squaredNorm();
-      frame_total += e2;
-      sum[o.marker] += e2;
-      n[o.marker]++;
-    }
-    total += frame_total;
-    count += end - begin;
-    frame_sum += std::sqrt(frame_total / (end - begin));
-    ++frames;
-  }
-  *rms = count > 0 ? std::sqrt(total / count) : 0;
-  *mean_frame_rms = frames > 0 ? frame_sum / frames : 0;
-  marker_rms->assign(model.num_markers(), kNaN);
-  for (int j = 0; j < model.num_markers(); ++j) {
-    if (n[j] > 0) (*marker_rms)[j] = std::sqrt(sum[j] / n[j]);
-  }
-}
-
-// Frames of `observations` with at least 3 markers, evenly thinned to max_frames (indices).
-std::vector<int> CalibrationFrames(const Observations& observations, int max_frames) {
-  std::vector<int> candidates, frames;
-  for (int k = 0; k < observations.num_frames(); ++k) {
-    if (observations.frame_begin[k + 1] - observations.frame_begin[k] >= 3) candidates.push_back(k);
-  }
-  const int n = std::min<int>(max_frames, static_cast<int>(candidates.size()));
-  for (int i = 0; i < n; ++i) {
-    const size_t index =
-        n == 1 ? 0 : static_cast<size_t>(std::llround(static_cast<double>(i) * (candidates.size() - 1) / (n - 1)));
-    frames.push_back(candidates[index]);
-  }
-  return frames;
-}
-
-// The given frames of `observations` as their own observations, frame numbers from 0.
-Observations SubsetOfFrames(const Observations& observations, const std::vector<int>& frames) {
-  Observations sub;
-  sub.rate = observations.rate;
-  sub.num_model_markers = observations.num_model_markers;
-  sub.frame_begin.push_back(0);
-  for (int k : frames) {
-    sub.times.push_back(observations.times[k]);
-    for (int i = observations.frame_begin[k]; i < observations.frame_begin[k + 1]; ++i) {
-      Observation o = observations.list[i];
-      o.frame = static_cast<int>(sub.times.size()) - 1;
-      sub.list.push_back(o);
-    }
-    sub.frame_begin.push_back(static_cast<int>(sub.list.size()));
-  }
-  return sub;
-}
-
-// One frame of a standing trial: each marker at its mean over `sub` in the frame of the base at
-// `poses` (a standing subject may still sway or step), placed with the base pose of the middle
-// frame, and that frame's pose.
-void AverageStandingFrame(const kinematics::Model& model,
-                          const Observations& sub,
-                          const std::vector<Eigen::VectorXd>& poses,
-                          Observations* one,
-                          Eigen::VectorXd* pose) {
-  const int num_frames = sub.num_frames();
-  std::vector<Eigen::Vector3d> sum(model.num_markers(), Eigen::Vector3d::Zero());
-  std::vector<int> count(model.num_markers(), 0);
-  std::vector<Eigen::Isometry3d> X_WR(num_frames);
-  for (int k = 0; k < num_frames; ++k) {
-    X_WR[k] = kinematics::BasePose(poses[k].head<3>(), poses[k].segment<3>(3));
-  }
-  for (const Observation& o : sub.list) {
-    sum[o.marker] += X_WR[o.frame].inverse() * o.y_W;
-    count[o.marker]++;
-  }
-  *one = Observations();
-  one->rate = sub.rate;
-  one->num_model_markers = sub.num_model_markers;
-  one->times = {sub.times[num_frames / 2]};
-  one->frame_begin = {0};
-  for (int j = 0; j < model.num_markers(); ++j) {
-    if (count[j] == 0) continue;
-    Observation o;
-    o.frame = 0;
-    o.marker = j;
-    o.y_W = X_WR[num_frames / 2] * (sum[j] / count[j]);
-    one->list.push_back(o);
-  }
-  one->frame_begin.push_back(static_cast<int>(one->list.size()));
-  *pose = poses[num_frames / 2];
-}
-
-// Per joint, the range of its middle 90 % of `poses`; of those, the 90th percentile (rad).
-double JointRange(const kinematics::Model& model, const std::vector<Eigen::VectorXd>& poses) {
-  std::vector<double> ranges;
-  for (int dof = 6; dof < model.num_dofs(); ++dof) {
-    std::vector<double> values;
-    for (const Eigen::VectorXd& q : poses) values.push_back(q[dof]);
-    std::sort(values.begin(), values.end());
-    const size_t low = values.size() / 20, high = values.size() - 1 - values.size() / 20;
-    ranges.push_back(values[high] - values[low]);
-  }
-  if (ranges.empty()) return 0;
-  std::sort(ranges.begin(), ranges.end());
-  return ranges[std::min(ranges.size() - 1, ranges.size() * 9 / 10)];
-}
-
-bool CheckObservations(const kinematics::Model& model,
-                       const Observations& observations,
-                       const std::string& what,
-                       std::string* error) {
-  if (observations.num_model_markers != model.num_markers() ||
-      static_cast<int>(observations.frame_begin.size()) != observations.num_frames() + 1) {
-    *error = what + " observations do not belong to this model's marker set";
+// The neutral trial as one averaged frame more at the end of `sub`, its pose appended to `poses`
+// (held towards the standing pose by AddPosePriors). Refused when the trial moves.
+bool AddNeutralFrame(const kinematics::Model& base,
+                     const Observations& neutral,
+                     const CalibrationOptions& options,
+                     Observations* sub,
+                     std::vector<Eigen::VectorXd>* poses,
+                     std::string* error) {
+  const std::vector<int> frames = CalibrationFrames(neutral, options.max_frames);
+  if (frames.empty()) {
+    *error = "no neutral-trial frame has 3 visible markers";
     return false;
   }
-  for (const Observation& o : observations.list) {
-    if (o.marker < 0 || o.marker >= model.num_markers() || !o.y_W.allFinite()) {
-      *error = what + " observations hold a bad marker index or a non-finite position";
-      return false;
+  const Observations neutral_sub = SubsetOfFrames(neutral, frames);
+  std::vector<Eigen::VectorXd> neutral_poses;
+  if (!StartingPoses(base, neutral_sub, options.ik, &neutral_poses, error)) return false;
+  const double range = JointRange(base, neutral_poses);
+  if (neutral_sub.num_frames() > 1 && range >= options.static_joint_range_rad) {
+    char text[160];
+    std::snprintf(text,
+                  sizeof(text),
+                  "the neutral trial moves (joint range %.1f deg, a standing trial stays under %.1f)",
+                  range * 180 / M_PI,
+                  options.static_joint_range_rad * 180 / M_PI);
+    *error = text;
+    return false;
+  }
+  Observations one;
+  Eigen::VectorXd pose;
+  AverageStandingFrame(base, neutral_sub, neutral_poses, &one, &pose);
+  const int neutral_frame = sub->num_frames();
+  // Frame times only order the frames here.
+  sub->times.push_back(sub->times.back() + 1);
+  for (Observation o : one.list) {
+    o.frame = neutral_frame;
+    sub->list.push_back(o);
+  }
+  sub->frame_begin.push_back(static_cast<int>(sub->list.size()));
+  poses->push_back(pose);
+  return true;
+}
+
+// The joint problem's geometry unknowns (the poses are the caller's) and the problem itself.
+struct JointProblem {
+  const kinematics::Model* base = nullptr;
+  int num_groups = 0;
+  std::vector<int> group_of_joint;  // -1: not scaled
+  std::vector<double> scales;       // per group; one unused value when there is none
+  std::vector<Eigen::Vector3d> offsets;
+  std::vector<int> seen;            // observations per marker
+  ceres::Problem problem;
+};
+
+void SetUpUnknowns(const kinematics::Model& base,
+                   const Observations& sub,
+                   const std::vector<ScaleGroup>& groups,
+                   JointProblem* joint) {
+  joint->base = &base;
+  joint->num_groups = static_cast<int>(groups.size());
+  joint->group_of_joint.assign(base.num_joints(), -1);
+  for (int g = 0; g < joint->num_groups; ++g) {
+    for (int j : groups[g].joints) joint->group_of_joint[j] = g;
+  }
+  joint->scales.assign(std::max(joint->num_groups, 1), 1.0);
+  joint->offsets.resize(base.num_markers());
+  for (int j = 0; j < base.num_markers(); ++j) joint->offsets[j] = base.markers()[j].p_BM;
+  joint->seen.assign(base.num_markers(), 0);
+  for (const Observation& o : sub.list) joint->seen[o.marker]++;
+}
+
+void AddMarkerResiduals(const Observations& sub,
+                        const RobustLossOptions& loss_options,
+                        std::vector<Eigen::VectorXd>* poses,
+                        JointProblem* joint) {
+  ceres::LossFunction* loss = MakeLossFunction(loss_options);
+  std::unique_ptr<ceres::LossFunction> unused_loss(loss);  // owned by the problem once used
+  bool loss_used = false;
+  for (const Observation& o : sub.list) {
+    std::vector<double*> blocks = {(*poses)[o.frame].data()};
+    if (joint->num_groups > 0) blocks.push_back(joint->scales.data());
+    blocks.push_back(joint->offsets[o.marker].data());
+    joint->problem.AddResidualBlock(
+        residuals::CalibratedMarkerResidual::Create(
+            joint->base, joint->group_of_joint, joint->num_groups, o.marker, o.y_W)
+            .release(),
+        loss, blocks);
+    loss_used = loss != nullptr;
+  }
+  if (loss_used) unused_loss.release();
+}
+
+// The poses within the joint limits (clamped there first, as Ceres wants a feasible start).
+void BoundPoses(std::vector<Eigen::VectorXd>* poses, JointProblem* joint) {
+  const kinematics::Model& base = *joint->base;
+  for (Eigen::VectorXd& pose : *poses) {
+    double* q = pose.data();
+    if (!joint->problem.HasParameterBlock(q)) continue;
+    for (int dof = 6; dof < base.num_dofs(); ++dof) {
+      const auto& limits = base.dof_limits(dof);
+      if (!limits.has_position) continue;
+      q[dof] = std::clamp(q[dof], limits.lower, limits.upper);
+      joint->problem.SetParameterLowerBound(q, dof, limits.lower);
+      joint->problem.SetParameterUpperBound(q, dof, limits.upper);
     }
+  }
+}
+
+// Each pose's joint DOFs towards the standing pose (0 clamped into the limits): the neutral
+// frame's by neutral_pose_stiffness, the others by pose_stiffness.
+void AddPosePriors(const CalibrationOptions& options,
+                   int neutral_frame,
+                   std::vector<Eigen::VectorXd>* poses,
+                   JointProblem* joint) {
+  const kinematics::Model& base = *joint->base;
+  if (base.num_joints() == 0) return;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(base.num_joints(), base.num_dofs());
+  Eigen::VectorXd standing = Eigen::VectorXd::Zero(base.num_dofs());
+  for (int dof = 6; dof < base.num_dofs(); ++dof) {
+    A(dof - 6, dof) = 1;
+    const auto& limits = base.dof_limits(dof);
+    if (limits.has_position) standing[dof] = std::clamp(0.0, limits.lower, limits.upper);
+  }
+  for (int k = 0; k < static_cast<int>(poses->size()); ++k) {
+    const double stiffness = k == neutral_frame ? options.neutral_pose_stiffness : options.pose_stiffness;
+    if (stiffness > 0 && joint->problem.HasParameterBlock((*poses)[k].data())) {
+      joint->problem.AddResidualBlock(new ceres::NormalPrior(stiffness * A, standing), nullptr, (*poses)[k].data());
+    }
+  }
+}
+
+// Each observed marker's offset towards where the model puts it, by k_j w_j sqrt(n_j) (see
+// calibration.h), or held constant when offsets are not estimated.
+void AddOffsetPriors(const CalibrationOptions& options, bool static_trial, JointProblem* joint) {
+  const kinematics::Model& base = *joint->base;
+  for (int j = 0; j < base.num_markers(); ++j) {
+    if (joint->seen[j] == 0) continue;
+    if (!options.estimate_offsets) {
+      joint->problem.SetParameterBlockConstant(joint->offsets[j].data());
+      continue;
+    }
+    double stiffness = base.markers()[j].stiffness >= 0 ? base.markers()[j].stiffness : options.offset_stiffness;
+    if (static_trial) stiffness = std::max(stiffness, options.static_offset_stiffness);
+    const double a = stiffness * base.markers()[j].weight * std::sqrt(static_cast<double>(joint->seen[j]));
+    if (a > 0) {
+      joint->problem.AddResidualBlock(
+          new ceres::NormalPrior(a * Eigen::Matrix3d::Identity(), base.markers()[j].p_BM), nullptr,
+          joint->offsets[j].data());
+    }
+  }
+}
+
+// The scales towards 1 by c L_g sqrt(N) (see calibration.h), within [min_scale, max_scale].
+void AddScalePriors(const CalibrationOptions& options,
+                    const std::vector<ScaleGroup>& groups,
+                    int num_solve_frames,
+                    JointProblem* joint) {
+  const int num_groups = joint->num_groups;
+  if (num_groups == 0) return;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(num_groups, num_groups);
+  for (int g = 0; g < num_groups; ++g) {
+    A(g, g) = options.scale_stiffness * std::sqrt(static_cast<double>(num_solve_frames)) * groups[g].length_before_m;
+  }
+  if (options.scale_stiffness > 0) {
+    joint->problem.AddResidualBlock(new ceres::NormalPrior(A, Eigen::VectorXd::Ones(num_groups)), nullptr,
+                                    joint->scales.data());
+  }
+  for (int g = 0; g < num_groups; ++g) {
+    joint->problem.SetParameterLowerBound(joint->scales.data(), g, options.min_scale);
+    joint->problem.SetParameterUpperBound(joint->scales.data(), g, options.max_scale);
+  }
+}
+
+void SolveJointProblem(const CalibrationOptions& options,
+                       std::vector<Eigen::VectorXd>* poses,
+                       JointProblem* joint,
+                       CalibrationResult* result) {
+  // Schur complement on the poses: the geometry (3 per marker + groups) is the small reduced
+  // system, dense.
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_SCHUR;
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (Eigen::VectorXd& pose : *poses) {
+    if (joint->problem.HasParameterBlock(pose.data())) ordering->AddElementToGroup(pose.data(), 0);
+  }
+  if (joint->num_groups > 0) ordering->AddElementToGroup(joint->scales.data(), 1);
+  for (int j = 0; j < joint->base->num_markers(); ++j) {
+    if (joint->seen[j] > 0) ordering->AddElementToGroup(joint->offsets[j].data(), 1);
+  }
+  solver.linear_solver_ordering = ordering;
+  solver.max_num_iterations = options.max_iterations;
+  solver.num_threads = options.num_threads;
+  solver.function_tolerance = 1e-9;
+  solver.gradient_tolerance = 1e-12;
+  solver.parameter_tolerance = 1e-10;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &joint->problem, &summary);
+  result->iterations = static_cast<int>(summary.iterations.size()) - 1;
+  result->termination = ceres::TerminationTypeToString(summary.termination_type);
+}
+
+// The solved geometry into `result`: joint offset factors relative to `model` (a static start's
+// body scales included), the groups' scales, the marker offsets, and the errors after.
+bool StoreSolution(const kinematics::Model& model,
+                   const Observations& sub,
+                   const std::vector<Eigen::VectorXd>& poses,
+                   const JointProblem& joint,
+                   const std::vector<double>& marker_rms_before,
+                   CalibrationResult* result,
+                   std::string* error) {
+  const kinematics::Model& base = *joint.base;
+  result->joint_scales.assign(base.num_joints(), 1.0);
+  for (int j = 0; j < base.num_joints(); ++j) {
+    const double given = model.joint(j).X_PC.translation().norm();
+    if (given > 1e-9) result->joint_scales[j] = base.joint(j).X_PC.translation().norm() / given;
+  }
+  for (int g = 0; g < joint.num_groups; ++g) {
+    ScaleGroup& group = result->groups[g];
+    group.scale = joint.scales[g];
+    group.length_after_m = joint.scales[g] * group.length_before_m;
+    for (int j : group.joints) result->joint_scales[j] *= joint.scales[g];
+  }
+  result->p_BM = joint.offsets;
+  kinematics::Model calibrated = model;
+  if (!ApplyCalibration(*result, &calibrated, error)) return false;
+  std::vector<double> marker_rms_after;
+  MarkerErrors(calibrated, sub, poses, &result->rms_after_m, &result->mean_frame_rms_after_m, &marker_rms_after);
+  for (int j = 0; j < base.num_markers(); ++j) {
+    MarkerCalibration m;
+    m.name = base.markers()[j].name;
+    m.observations = joint.seen[j];
+    m.p_BM_before = model.markers()[j].p_BM;
+    m.p_BM_after = joint.offsets[j];
+    m.change_m = (m.p_BM_after - m.p_BM_before).norm();
+    m.rms_before_m = marker_rms_before[j];
+    m.rms_after_m = marker_rms_after[j];
+    result->markers.push_back(m);
   }
   return true;
 }
@@ -274,41 +371,16 @@ bool Calibrate(const kinematics::Model& model,
   const int num_frames = static_cast<int>(result->frames.size());
   Observations sub = SubsetOfFrames(observations, result->frames);
   result->observations = static_cast<int>(sub.list.size());
-
-  // Start: per-frame IK with the model as given.
-  std::vector<Eigen::VectorXd> poses(num_frames);
-  {
-    FrameIkResult ik;
-    if (!SolveFrameIk(model, sub, options.ik, &ik, error)) return false;
-    for (int k = 0; k < num_frames; ++k) poses[k] = ik.poses.row(k).transpose();
-  }
+  std::vector<Eigen::VectorXd> poses;
+  if (!StartingPoses(model, sub, options.ik, &poses, error)) return false;
   // Per joint, the range of its middle 90 % of frames; the joint range is the 90th percentile of
   // those: IK noise on a weakly determined joint (a hand with one marker) does not make a static
   // trial move, while a range-of-motion trial of a few joints still counts as moving.
   result->joint_range_rad = JointRange(model, poses);
   result->static_trial = options.detect_static && num_frames > 1 &&
                          result->joint_range_rad < options.static_joint_range_rad;
-  // A static trial's geometry starts from the body scales its marker distances give (as
-  // OpenSim's Scale tool): bones and offsets of each body in proportion, the median ratio for a
-  // body without a marker pair.
   kinematics::Model scaled;
-  if (result->static_trial) {
-    scaled = model;
-    const std::vector<SegmentScale> segments = CompareMarkerDistances(model, sub);
-    std::vector<double> ratios;
-    for (const SegmentScale& segment : segments) ratios.push_back(segment.ratio);
-    double median = 1;
-    if (!ratios.empty()) {
-      std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
-      median = ratios[ratios.size() / 2];
-    }
-    std::vector<double> body_scales(model.num_bodies(), median);
-    for (const SegmentScale& segment : segments) body_scales[model.FindBody(segment.body)] = segment.ratio;
-    for (int b = 0; b < model.num_bodies(); ++b) {
-      body_scales[b] = model.body_scales()[b] * std::clamp(body_scales[b], options.min_scale, options.max_scale);
-    }
-    if (!kinematics::SetBodyScales(body_scales, &scaled, error)) return false;
-  }
+  if (result->static_trial && !StaticStartModel(model, sub, options, &scaled, error)) return false;
   const kinematics::Model& base = result->static_trial ? scaled : model;
   if (result->static_trial) {
     Observations one;
@@ -317,185 +389,22 @@ bool Calibrate(const kinematics::Model& model,
     poses = {pose};
     sub = std::move(one);
   }
-  // The neutral trial: one averaged frame more, its pose held towards the standing pose below.
-  int neutral_frame = -1;
-  if (has_neutral) {
-    const std::vector<int> frames = CalibrationFrames(neutral, options.max_frames);
-    if (frames.empty()) {
-      *error = "no neutral-trial frame has 3 visible markers";
-      return false;
-    }
-    const Observations neutral_sub = SubsetOfFrames(neutral, frames);
-    FrameIkResult ik;
-    if (!SolveFrameIk(base, neutral_sub, options.ik, &ik, error)) return false;
-    std::vector<Eigen::VectorXd> neutral_poses;
-    for (int k = 0; k < neutral_sub.num_frames(); ++k) neutral_poses.push_back(ik.poses.row(k).transpose());
-    const double range = JointRange(base, neutral_poses);
-    if (neutral_sub.num_frames() > 1 && range >= options.static_joint_range_rad) {
-      char text[160];
-      std::snprintf(text,
-                    sizeof(text),
-                    "the neutral trial moves (joint range %.1f deg, a standing trial stays under %.1f)",
-                    range * 180 / M_PI,
-                    options.static_joint_range_rad * 180 / M_PI);
-      *error = text;
-      return false;
-    }
-    Observations one;
-    Eigen::VectorXd pose;
-    AverageStandingFrame(base, neutral_sub, neutral_poses, &one, &pose);
-    neutral_frame = sub.num_frames();
-    // Frame times only order the frames here.
-    sub.times.push_back(sub.times.back() + 1);
-    for (Observation o : one.list) {
-      o.frame = neutral_frame;
-      sub.list.push_back(o);
-    }
-    sub.frame_begin.push_back(static_cast<int>(sub.list.size()));
-    poses.push_back(pose);
-  }
-  const int num_solve_frames = static_cast<int>(poses.size());
+  const int neutral_frame = has_neutral ? sub.num_frames() : -1;
+  if (has_neutral && !AddNeutralFrame(base, neutral, options, &sub, &poses, error)) return false;
   std::vector<double> marker_rms_before;
   MarkerErrors(base, sub, poses, &result->rms_before_m, &result->mean_frame_rms_before_m, &marker_rms_before);
 
-  // The joint problem.
   result->groups = options.estimate_scales ? MakeGroups(base, options.symmetric_scales)
                                            : std::vector<ScaleGroup>();
-  const int num_groups = static_cast<int>(result->groups.size());
-  std::vector<int> group_of_joint(base.num_joints(), -1);
-  for (int g = 0; g < num_groups; ++g) {
-    for (int j : result->groups[g].joints) group_of_joint[j] = g;
-  }
-  std::vector<double> scales(std::max(num_groups, 1), 1.0);
-  std::vector<Eigen::Vector3d> offsets(base.num_markers());
-  for (int j = 0; j < base.num_markers(); ++j) offsets[j] = base.markers()[j].p_BM;
-  std::vector<int> seen(base.num_markers(), 0);
-  for (const Observation& o : sub.list) seen[o.marker]++;
-
-  ceres::Problem problem;
-  ceres::LossFunction* loss = MakeLossFunction(options.ik.loss);
-  std::unique_ptr<ceres::LossFunction> unused_loss(loss);  // owned by the problem once used
-  bool loss_used = false;
-  for (const Observation& o : sub.list) {
-    std::vector<double*> blocks = {poses[o.frame].data()};
-    if (num_groups > 0) blocks.push_back(scales.data());
-    blocks.push_back(offsets[o.marker].data());
-    problem.AddResidualBlock(
-        residuals::CalibratedMarkerResidual::Create(&base, group_of_joint, num_groups, o.marker, o.y_W)
-            .release(),
-        loss, blocks);
-    loss_used = loss != nullptr;
-  }
-  if (loss_used) unused_loss.release();
-  for (int k = 0; k < num_solve_frames; ++k) {
-    double* q = poses[k].data();
-    if (!problem.HasParameterBlock(q)) continue;
-    for (int dof = 6; dof < base.num_dofs(); ++dof) {
-      const auto& limits = base.dof_limits(dof);
-      if (!limits.has_position) continue;
-      q[dof] = std::clamp(q[dof], limits.lower, limits.upper);
-      problem.SetParameterLowerBound(q, dof, limits.lower);
-      problem.SetParameterUpperBound(q, dof, limits.upper);
-    }
-  }
-  if (base.num_joints() > 0) {
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(base.num_joints(), base.num_dofs());
-    Eigen::VectorXd standing = Eigen::VectorXd::Zero(base.num_dofs());
-    for (int dof = 6; dof < base.num_dofs(); ++dof) {
-      A(dof - 6, dof) = 1;
-      const auto& limits = base.dof_limits(dof);
-      if (limits.has_position) standing[dof] = std::clamp(0.0, limits.lower, limits.upper);
-    }
-    for (int k = 0; k < num_solve_frames; ++k) {
-      const double stiffness = k == neutral_frame ? options.neutral_pose_stiffness : options.pose_stiffness;
-      if (stiffness > 0 && problem.HasParameterBlock(poses[k].data())) {
-        problem.AddResidualBlock(new ceres::NormalPrior(stiffness * A, standing), nullptr, poses[k].data());
-      }
-    }
-  }
-  for (int j = 0; j < base.num_markers(); ++j) {
-    if (seen[j] == 0) continue;
-    if (!options.estimate_offsets) {
-      problem.SetParameterBlockConstant(offsets[j].data());
-      continue;
-    }
-    double stiffness = base.markers()[j].stiffness >= 0 ? base.markers()[j].stiffness : options.offset_stiffness;
-    if (result->static_trial) stiffness = std::max(stiffness, options.static_offset_stiffness);
-    const double a = stiffness * base.markers()[j].weight * std::sqrt(static_cast<double>(seen[j]));
-    if (a > 0) {
-      problem.AddResidualBlock(
-          new ceres::NormalPrior(a * Eigen::Matrix3d::Identity(), base.markers()[j].p_BM), nullptr,
-          offsets[j].data());
-    }
-  }
-  if (num_groups > 0) {
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(num_groups, num_groups);
-    for (int g = 0; g < num_groups; ++g) {
-      A(g, g) = options.scale_stiffness * std::sqrt(static_cast<double>(num_solve_frames)) *
-                result->groups[g].length_before_m;
-    }
-    if (options.scale_stiffness > 0) {
-      problem.AddResidualBlock(new ceres::NormalPrior(A, Eigen::VectorXd::Ones(num_groups)), nullptr,
-                               scales.data());
-    }
-    for (int g = 0; g < num_groups; ++g) {
-      problem.SetParameterLowerBound(scales.data(), g, options.min_scale);
-      problem.SetParameterUpperBound(scales.data(), g, options.max_scale);
-    }
-  }
-
-  // Schur complement on the poses: the geometry (3 per marker + groups) is the small reduced
-  // system, dense.
-  ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::DENSE_SCHUR;
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (int k = 0; k < num_solve_frames; ++k) {
-    if (problem.HasParameterBlock(poses[k].data())) ordering->AddElementToGroup(poses[k].data(), 0);
-  }
-  if (num_groups > 0) ordering->AddElementToGroup(scales.data(), 1);
-  for (int j = 0; j < base.num_markers(); ++j) {
-    if (seen[j] > 0) ordering->AddElementToGroup(offsets[j].data(), 1);
-  }
-  solver.linear_solver_ordering = ordering;
-  solver.max_num_iterations = options.max_iterations;
-  solver.num_threads = options.num_threads;
-  solver.function_tolerance = 1e-9;
-  solver.gradient_tolerance = 1e-12;
-  solver.parameter_tolerance = 1e-10;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem, &summary);
-  result->iterations = static_cast<int>(summary.iterations.size()) - 1;
-  result->termination = ceres::TerminationTypeToString(summary.termination_type);
-
-  // Results.
-  // Joint offset factors relative to `model` (the static start's body scales included).
-  result->joint_scales.assign(base.num_joints(), 1.0);
-  for (int j = 0; j < base.num_joints(); ++j) {
-    const double given = model.joint(j).X_PC.translation().norm();
-    if (given > 1e-9) result->joint_scales[j] = base.joint(j).X_PC.translation().norm() / given;
-  }
-  for (int g = 0; g < num_groups; ++g) {
-    ScaleGroup& group = result->groups[g];
-    group.scale = scales[g];
-    group.length_after_m = scales[g] * group.length_before_m;
-    for (int j : group.joints) result->joint_scales[j] *= scales[g];
-  }
-  result->p_BM = offsets;
-  kinematics::Model calibrated = model;
-  if (!ApplyCalibration(*result, &calibrated, error)) return false;
-  std::vector<double> marker_rms_after;
-  MarkerErrors(calibrated, sub, poses, &result->rms_after_m, &result->mean_frame_rms_after_m, &marker_rms_after);
-  for (int j = 0; j < base.num_markers(); ++j) {
-    MarkerCalibration m;
-    m.name = base.markers()[j].name;
-    m.observations = seen[j];
-    m.p_BM_before = model.markers()[j].p_BM;
-    m.p_BM_after = offsets[j];
-    m.change_m = (m.p_BM_after - m.p_BM_before).norm();
-    m.rms_before_m = marker_rms_before[j];
-    m.rms_after_m = marker_rms_after[j];
-    result->markers.push_back(m);
-  }
+  JointProblem joint;
+  SetUpUnknowns(base, sub, result->groups, &joint);
+  AddMarkerResiduals(sub, options.ik.loss, &poses, &joint);
+  BoundPoses(&poses, &joint);
+  AddPosePriors(options, neutral_frame, &poses, &joint);
+  AddOffsetPriors(options, result->static_trial, &joint);
+  AddScalePriors(options, result->groups, static_cast<int>(poses.size()), &joint);
+  SolveJointProblem(options, &poses, &joint, result);
+  if (!StoreSolution(model, sub, poses, joint, marker_rms_before, result, error)) return false;
   result->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return true;
 }
