@@ -11,6 +11,7 @@
 
 #include "core/fit/frame_ik.h"
 #include "core/io/atomic_file.h"
+#include "core/setup/internal/calibration_frames.h"
 #include "kinematics/forward_kinematics.h"
 #include "kinematics/marker_set.h"
 #include "kinematics/scaling.h"
@@ -24,28 +25,7 @@ constexpr double kBadMarkerRms = 0.005;
 
 // Frames with at least 3 observations, evenly thinned to `max_frames`, as their own observations.
 Observations ThinnedFrames(const Observations& observations, int max_frames) {
-  std::vector<int> candidates;
-  for (int k = 0; k < observations.num_frames(); ++k) {
-    if (observations.frame_begin[k + 1] - observations.frame_begin[k] >= 3) candidates.push_back(k);
-  }
-  Observations sub;
-  sub.rate = observations.rate;
-  sub.num_model_markers = observations.num_model_markers;
-  sub.frame_begin.push_back(0);
-  const int n = std::min<int>(max_frames, static_cast<int>(candidates.size()));
-  for (int i = 0; i < n; ++i) {
-    const size_t index =
-        n == 1 ? 0 : static_cast<size_t>(std::llround(static_cast<double>(i) * (candidates.size() - 1) / (n - 1)));
-    const int k = candidates[index];
-    sub.times.push_back(observations.times[k]);
-    for (int o = observations.frame_begin[k]; o < observations.frame_begin[k + 1]; ++o) {
-      Observation copy = observations.list[o];
-      copy.frame = static_cast<int>(sub.times.size()) - 1;
-      sub.list.push_back(copy);
-    }
-    sub.frame_begin.push_back(static_cast<int>(sub.list.size()));
-  }
-  return sub;
+  return internal::SubsetOfFrames(observations, internal::CalibrationFrames(observations, max_frames));
 }
 
 // Per model marker: the mean of its observations in its body's frame at the given poses, or its
@@ -122,50 +102,15 @@ std::string Number(double value) {
   return text;
 }
 
-}  // namespace
-
-bool MarkerPlacementOptions::IsValid(std::string* error) const {
-  if (max_frames < 2) {
-    *error = "max_frames must be >= 2, got " + std::to_string(max_frames);
-    return false;
-  }
-  if (alternations < 1) {
-    *error = "alternations must be >= 1, got " + std::to_string(alternations);
-    return false;
-  }
-  if (rounds < 1) {
-    *error = "rounds must be >= 1, got " + std::to_string(rounds);
-    return false;
-  }
-  if (!(estimated_stiffness >= 0) || !std::isfinite(estimated_stiffness)) {
-    *error = "estimated_stiffness must be >= 0";
-    return false;
-  }
-  if (!calibration.IsValid(error)) {
-    *error = "calibration." + *error;
-    return false;
-  }
-  return true;
-}
-
-bool PlaceMarkers(const kinematics::Model& model,
-                  const std::vector<std::string>& estimated,
-                  const Observations& observations,
-                  const MarkerPlacementOptions& options,
-                  kinematics::Model* placed,
-                  MarkerPlacementResult* result,
-                  std::string* error) {
-  return PlaceMarkers(model, estimated, observations, Observations(), options, placed, result, error);
-}
-
-bool PlaceMarkers(const kinematics::Model& model,
-                  const std::vector<std::string>& estimated,
-                  const Observations& observations,
-                  const Observations& neutral,
-                  const MarkerPlacementOptions& options,
-                  kinematics::Model* placed,
-                  MarkerPlacementResult* result,
-                  std::string* error) {
+// Which markers' offsets are unknown, by name. False when options or observations do not fit
+// the model.
+bool CheckPlacementInputs(const kinematics::Model& model,
+                          const std::vector<std::string>& estimated,
+                          const Observations& observations,
+                          const Observations& neutral,
+                          const MarkerPlacementOptions& options,
+                          std::vector<bool>* unknown,
+                          std::string* error) {
   if (!options.IsValid(error)) return false;
   if (observations.num_model_markers != model.num_markers() ||
       static_cast<int>(observations.frame_begin.size()) != observations.num_frames() + 1) {
@@ -178,72 +123,87 @@ bool PlaceMarkers(const kinematics::Model& model,
     *error = "neutral-trial observations do not belong to this model's marker set";
     return false;
   }
-  std::vector<bool> unknown(model.num_markers(), false);
+  unknown->assign(model.num_markers(), false);
   for (const std::string& name : estimated) {
     const int j = model.FindMarker(name);
     if (j < 0) {
       *error = "no marker '" + name + "' in the model";
       return false;
     }
-    unknown[j] = true;
+    (*unknown)[j] = true;
   }
-  const Observations sub = ThinnedFrames(observations, options.max_frames);
-  if (sub.num_frames() == 0) {
-    *error = "no frame has 3 visible markers";
+  return true;
+}
+
+// The unknown offsets start where the neutral trial puts them at q = 0: each marker's mean in
+// the frame of the whole body rigidly fitted to each frame, then in its body's frame. The rigid
+// fit of the segment centres leaves the body a few centimetres off inside the markers; the
+// moving trial then finds the joint centres.
+bool StartFromNeutral(const Observations& neutral,
+                      int max_frames,
+                      const std::vector<bool>& unknown,
+                      kinematics::Model* current,
+                      std::string* error) {
+  const Observations neutral_sub = ThinnedFrames(neutral, max_frames);
+  if (neutral_sub.num_frames() == 0) {
+    *error = "no neutral-trial frame has 3 visible markers";
     return false;
   }
-  std::vector<int> seen(model.num_markers(), 0);
-  for (const Observation& o : sub.list) seen[o.marker]++;
-  *result = MarkerPlacementResult();
-  result->frames = sub.num_frames();
-
-  kinematics::Model current = model;
-  if (neutral.num_frames() > 0) {
-    // The unknown offsets start where the neutral trial puts them at q = 0: each marker's mean in
-    // the frame of the whole body rigidly fitted to each frame, then in its body's frame. The
-    // rigid fit of the segment centres leaves the body a few centimetres off inside the markers;
-    // the moving trial then finds the joint centres.
-    const Observations neutral_sub = ThinnedFrames(neutral, options.max_frames);
-    if (neutral_sub.num_frames() == 0) {
-      *error = "no neutral-trial frame has 3 visible markers";
-      return false;
-    }
-    const Eigen::MatrixXd base = WholeBodyBasePoses(current, neutral_sub);
-    std::vector<Eigen::Vector3d> sum(model.num_markers(), Eigen::Vector3d::Zero());
-    std::vector<int> count(model.num_markers(), 0);
-    for (const Observation& o : neutral_sub.list) {
-      const Eigen::Vector3d r = base.row(o.frame).head<3>().transpose(), d = base.row(o.frame).tail<3>().transpose();
-      sum[o.marker] += kinematics::BasePose(r, d).inverse() * o.y_W;
-      count[o.marker]++;
-    }
-    kinematics::ModelData data(current);
-    kinematics::ForwardKinematics(current, Eigen::VectorXd::Zero(current.num_dofs()), &data);
-    std::vector<Eigen::Vector3d> p_BM;
-    for (int j = 0; j < current.num_markers(); ++j) {
-      const kinematics::Marker& marker = current.markers()[j];
-      const bool from_neutral = unknown[j] && count[j] > 0;
-      p_BM.push_back(from_neutral ? Eigen::Vector3d(data.X_WB[marker.body].inverse() * (sum[j] / count[j]))
-                                  : marker.p_BM);
-    }
-    if (!kinematics::SetMarkerOffsets(p_BM, &current, error)) return false;
+  const Eigen::MatrixXd base = WholeBodyBasePoses(*current, neutral_sub);
+  std::vector<Eigen::Vector3d> sum(current->num_markers(), Eigen::Vector3d::Zero());
+  std::vector<int> count(current->num_markers(), 0);
+  for (const Observation& o : neutral_sub.list) {
+    const Eigen::Vector3d r = base.row(o.frame).head<3>().transpose(), d = base.row(o.frame).tail<3>().transpose();
+    sum[o.marker] += kinematics::BasePose(r, d).inverse() * o.y_W;
+    count[o.marker]++;
   }
-  std::vector<Eigen::Vector3d> start;
-  for (const kinematics::Marker& marker : current.markers()) start.push_back(marker.p_BM);
+  kinematics::ModelData data(*current);
+  kinematics::ForwardKinematics(*current, Eigen::VectorXd::Zero(current->num_dofs()), &data);
+  std::vector<Eigen::Vector3d> p_BM;
+  for (int j = 0; j < current->num_markers(); ++j) {
+    const kinematics::Marker& marker = current->markers()[j];
+    const bool from_neutral = unknown[j] && count[j] > 0;
+    p_BM.push_back(from_neutral ? Eigen::Vector3d(data.X_WB[marker.body].inverse() * (sum[j] / count[j]))
+                                : marker.p_BM);
+  }
+  return kinematics::SetMarkerOffsets(p_BM, current, error);
+}
+
+// Alternates per-frame IK (base started from the whole-body fit) with moving each unknown
+// offset to its mean in its body's frame.
+bool AlternateIkAndMeans(const Observations& sub,
+                         const MarkerPlacementOptions& options,
+                         const std::vector<bool>& unknown,
+                         kinematics::Model* current,
+                         MarkerPlacementResult* result,
+                         std::string* error) {
   for (int pass = 0; pass < options.alternations; ++pass) {
     FrameIkResult ik;
-    if (!SolveFrameIk(current, sub, options.calibration.ik, WholeBodyBasePoses(current, sub), &ik, error)) {
+    if (!SolveFrameIk(*current, sub, options.calibration.ik, WholeBodyBasePoses(*current, sub), &ik, error)) {
       return false;
     }
     if (pass == 0) result->rms_start_m = ik.errors.marker_rms_m;
-    const std::vector<Eigen::Vector3d> mean = MeanLocalPositions(current, sub, ik.poses);
+    const std::vector<Eigen::Vector3d> mean = MeanLocalPositions(*current, sub, ik.poses);
     std::vector<Eigen::Vector3d> p_BM;
-    for (int j = 0; j < current.num_markers(); ++j) {
-      p_BM.push_back(unknown[j] ? mean[j] : current.markers()[j].p_BM);
+    for (int j = 0; j < current->num_markers(); ++j) {
+      p_BM.push_back(unknown[j] ? mean[j] : current->markers()[j].p_BM);
     }
-    if (!kinematics::SetMarkerOffsets(p_BM, &current, error)) return false;
+    if (!kinematics::SetMarkerOffsets(p_BM, current, error)) return false;
   }
+  return true;
+}
 
-  // Joint solve: the unknown offsets are held only weakly.
+// The joint solve (Calibrate) in rounds, the unknown offsets held only weakly; keeps the best
+// round's model in `*current` and its calibration in result->calibration.
+bool CalibrationRounds(const Observations& sub,
+                       const Observations& neutral,
+                       const MarkerPlacementOptions& options,
+                       const std::vector<bool>& unknown,
+                       const std::vector<Eigen::Vector3d>& start,
+                       kinematics::Model* model,
+                       MarkerPlacementResult* result,
+                       std::string* error) {
+  kinematics::Model& current = *model;
   std::vector<double> stiffness, original_stiffness;
   for (int j = 0; j < current.num_markers(); ++j) {
     original_stiffness.push_back(current.markers()[j].stiffness);
@@ -291,23 +251,98 @@ bool PlaceMarkers(const kinematics::Model& model,
     if (reset && !kinematics::SetMarkerOffsets(p_BM, &current, error)) return false;
   }
   current = std::move(best);
-  if (!kinematics::SetMarkerStiffnesses(original_stiffness, &current, error)) return false;
-  result->rms_m = result->calibration.rms_after_m;
+  return kinematics::SetMarkerStiffnesses(original_stiffness, &current, error);
+}
 
-  for (int j = 0; j < current.num_markers(); ++j) {
-    const kinematics::Marker& marker = current.markers()[j];
+// Per marker of the placed model: where it started and ended, its distance from the bone, RMS.
+void DescribePlacedMarkers(const kinematics::Model& model,
+                           const kinematics::Model& placed,
+                           const std::vector<bool>& unknown,
+                           const std::vector<int>& seen,
+                           MarkerPlacementResult* result) {
+  for (int j = 0; j < placed.num_markers(); ++j) {
+    const kinematics::Marker& marker = placed.markers()[j];
     PlacedMarker m;
     m.name = marker.name;
-    m.link = current.body(marker.body).name;
+    m.link = placed.body(marker.body).name;
     m.estimated = unknown[j];
     m.p_BM_start = model.markers()[j].p_BM;
     m.p_BM = marker.p_BM;
-    m.distance_from_bone_m = kinematics::DistanceFromBone(current, marker.body, marker.p_BM);
+    m.distance_from_bone_m = kinematics::DistanceFromBone(placed, marker.body, marker.p_BM);
     m.rms_m = j < static_cast<int>(result->calibration.markers.size()) ? result->calibration.markers[j].rms_after_m
                                                                         : kNaN;
     m.observations = seen[j];
     result->markers.push_back(m);
   }
+}
+
+}  // namespace
+
+
+bool MarkerPlacementOptions::IsValid(std::string* error) const {
+  if (max_frames < 2) {
+    *error = "max_frames must be >= 2, got " + std::to_string(max_frames);
+    return false;
+  }
+  if (alternations < 1) {
+    *error = "alternations must be >= 1, got " + std::to_string(alternations);
+    return false;
+  }
+  if (rounds < 1) {
+    *error = "rounds must be >= 1, got " + std::to_string(rounds);
+    return false;
+  }
+  if (!(estimated_stiffness >= 0) || !std::isfinite(estimated_stiffness)) {
+    *error = "estimated_stiffness must be >= 0";
+    return false;
+  }
+  if (!calibration.IsValid(error)) {
+    *error = "calibration." + *error;
+    return false;
+  }
+  return true;
+}
+
+bool PlaceMarkers(const kinematics::Model& model,
+                  const std::vector<std::string>& estimated,
+                  const Observations& observations,
+                  const MarkerPlacementOptions& options,
+                  kinematics::Model* placed,
+                  MarkerPlacementResult* result,
+                  std::string* error) {
+  return PlaceMarkers(model, estimated, observations, Observations(), options, placed, result, error);
+}
+
+bool PlaceMarkers(const kinematics::Model& model,
+                  const std::vector<std::string>& estimated,
+                  const Observations& observations,
+                  const Observations& neutral,
+                  const MarkerPlacementOptions& options,
+                  kinematics::Model* placed,
+                  MarkerPlacementResult* result,
+                  std::string* error) {
+  std::vector<bool> unknown;
+  if (!CheckPlacementInputs(model, estimated, observations, neutral, options, &unknown, error)) return false;
+  const Observations sub = ThinnedFrames(observations, options.max_frames);
+  if (sub.num_frames() == 0) {
+    *error = "no frame has 3 visible markers";
+    return false;
+  }
+  std::vector<int> seen(model.num_markers(), 0);
+  for (const Observation& o : sub.list) seen[o.marker]++;
+  *result = MarkerPlacementResult();
+  result->frames = sub.num_frames();
+
+  kinematics::Model current = model;
+  if (neutral.num_frames() > 0 && !StartFromNeutral(neutral, options.max_frames, unknown, &current, error)) {
+    return false;
+  }
+  std::vector<Eigen::Vector3d> start;
+  for (const kinematics::Marker& marker : current.markers()) start.push_back(marker.p_BM);
+  if (!AlternateIkAndMeans(sub, options, unknown, &current, result, error)) return false;
+  if (!CalibrationRounds(sub, neutral, options, unknown, start, &current, result, error)) return false;
+  result->rms_m = result->calibration.rms_after_m;
+  DescribePlacedMarkers(model, current, unknown, seen, result);
   *placed = std::move(current);
   return true;
 }
