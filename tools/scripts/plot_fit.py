@@ -45,14 +45,9 @@ fit) and wavelet. Written into --out (the list is printed):
 """
 
 import argparse
-import csv
-import json
 import math
 import os
-import subprocess
 import sys
-import tempfile
-import xml.etree.ElementTree as ET
 
 import matplotlib
 import matplotlib.patches
@@ -61,63 +56,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-SOURCE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from fit_folder import (  # noqa: E402
+    SOURCE_DIR, Fit, dependent_markers, marker_visibility, read_csv_table, unique_labels)
+
 STYLES = {"sequential": dict(color="tab:gray", lw=1.0),
           "bspline": dict(color="tab:blue", lw=1.4, ls="--"),
           "wavelet": dict(color="tab:red", lw=1.6)}
-BASE_DOFS = ("base_rx", "base_ry", "base_rz", "base_x", "base_y", "base_z")
 DPI = 120
-
-
-class Fit:
-    """One fit output folder."""
-
-    def __init__(self, path):
-        self.path = path
-        with open(os.path.join(path, "report.json")) as f:
-            self.report = json.load(f)
-        self.header, self.data = read_csv_table(os.path.join(path, "trajectory.csv"))
-        std = os.path.join(path, "trajectory_std.csv")
-        self.std = read_csv_table(std)[1] if os.path.exists(std) else None
-        coefficients = os.path.join(path, "coefficients.json")
-        self.coefficients = None
-        if os.path.exists(coefficients):
-            with open(coefficients) as f:
-                self.coefficients = json.load(f)
-        method = self.report.get("method", "?")
-        options = self.report.get("options", {})
-        if method == "bspline":
-            self.label = "B-splines, level %s" % options.get("level", "?")
-        elif method == "wavelet":
-            self.label = "wavelets (adaptive, final)"
-        elif method == "sequential":
-            self.label = "sequential IK"
-        else:
-            self.label = method
-        self.method = method
-
-    def frame_times(self, values):
-        rate = float(self.report["frame_rate_hz"])
-        start = float(self.report.get("start_time_s", 0.0))
-        return start + np.arange(len(values)) / rate
-
-
-def read_csv_table(path):
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = [h.strip() for h in next(reader)]
-        data = np.array([[float(x) for x in row] for row in reader if row], dtype=float)
-    return header, data
-
-
-def resolve(path, fit_dir):
-    """A path from report.json: as given (relative to the cwd of the fit), else near fit_dir or the tree."""
-    if not path:
-        return None
-    for candidate in (path, os.path.join(fit_dir, path), os.path.join(SOURCE_DIR, path)):
-        if os.path.exists(candidate):
-            return candidate
-    return None
 
 
 def style(fit, fits):
@@ -126,94 +71,6 @@ def style(fit, fits):
     if sum(f.method == fit.method for f in fits) > 1:
         return dict(lw=1.3)
     return dict(STYLES.get(fit.method, dict(lw=1.3)))
-
-
-def unique_labels(fits):
-    counts = {}
-    for fit in fits:
-        counts[fit.label] = counts.get(fit.label, 0) + 1
-    for fit in fits:
-        if counts[fit.label] > 1:
-            fit.label = "%s (%s)" % (fit.label, os.path.basename(os.path.normpath(fit.path)))
-
-
-def read_trc(path):
-    """TRC -> (times, {label: visible bool array}). Missing: empty, NaN or exactly (0, 0, 0)."""
-    with open(path) as f:
-        lines = f.read().splitlines()
-    names = lines[3].split("\t")[2:]
-    labels = [n.strip() for n in names if n.strip()]
-    times, visible = [], []
-    for line in lines[5:]:
-        fields = line.split("\t")
-        if len(fields) < 2 or not fields[0].strip():
-            continue
-        times.append(float(fields[1]))
-        row = []
-        for m in range(len(labels)):
-            xyz = fields[2 + 3 * m:5 + 3 * m]
-            try:
-                v = [float(x) for x in xyz]
-                ok = len(v) == 3 and all(math.isfinite(x) for x in v) and any(x != 0 for x in v)
-            except ValueError:
-                ok = False
-            row.append(ok)
-        visible.append(row)
-    visible = np.array(visible, dtype=bool).reshape(len(times), len(labels))
-    return np.array(times), {label.split(":")[-1]: visible[:, m] for m, label in enumerate(labels)}
-
-
-def marker_visibility(fit, wavefit):
-    """(times, {marker: visible}) of the capture of `fit`, or None with a reason."""
-    markers = resolve(fit.report.get("markers_file"), fit.path)
-    if markers is None:
-        return None, "markers file %r not found" % fit.report.get("markers_file")
-    if markers.lower().endswith(".trc"):
-        return read_trc(markers), None
-    with tempfile.TemporaryDirectory() as tmp:
-        trc = os.path.join(tmp, "markers.trc")
-        try:
-            proc = subprocess.run([wavefit, "markers", "--markers=" + markers, "--out=" + trc],
-                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                  universal_newlines=True, timeout=120)
-        except (OSError, subprocess.TimeoutExpired) as e:
-            return None, "cannot convert %s: %s" % (markers, e)
-        if proc.returncode != 0 or not os.path.exists(trc):
-            return None, "cannot convert %s: %s" % (markers, proc.stderr.strip()[-200:])
-        return read_trc(trc), None
-
-
-def dependent_markers(fit, dof):
-    """Markers whose position depends on `dof`: those on the subtree below its joint."""
-    markerset = resolve(fit.report.get("markerset_file"), fit.path)
-    if markerset is None:
-        return None
-    marker_link = {}
-    with open(markerset) as f:
-        rows = [line for line in f if line.strip() and not line.lstrip().startswith("#")]
-    for row in csv.DictReader(rows):
-        marker_link[row["marker"].strip()] = row["link"].strip()
-    if dof in BASE_DOFS:
-        return sorted(marker_link)
-    model = resolve(fit.report.get("model_file"), fit.path)
-    if model is None:
-        return None
-    root = ET.parse(model).getroot()
-    children, child_of_joint = {}, None
-    for joint in root.iter("joint"):
-        parent = joint.find("parent").get("link")
-        child = joint.find("child").get("link")
-        children.setdefault(parent, []).append(child)
-        if joint.get("name") == dof:
-            child_of_joint = child
-    if child_of_joint is None:
-        return None
-    subtree, stack = set(), [child_of_joint]
-    while stack:
-        link = stack.pop()
-        subtree.add(link)
-        stack += children.get(link, [])
-    return sorted(m for m, link in marker_link.items() if link in subtree)
 
 
 def intervals(mask):
