@@ -40,9 +40,9 @@ bool StartingPoses(const kinematics::Model& model,
                    const FrameIkOptions& ik_options,
                    std::vector<Eigen::VectorXd>* poses,
                    std::string* error) {
+  poses->resize(sub.num_frames());
   FrameIkResult ik;
   if (!SolveFrameIk(model, sub, ik_options, &ik, error)) return false;
-  poses->resize(sub.num_frames());
   for (int k = 0; k < sub.num_frames(); ++k) (*poses)[k] = ik.poses.row(k).transpose();
   return true;
 }
@@ -86,8 +86,10 @@ bool AddNeutralFrame(const kinematics::Model& base,
     return false;
   }
   const Observations neutral_sub = SubsetOfFrames(neutral, frames);
+  FrameIkResult ik;
+  if (!SolveFrameIk(base, neutral_sub, options.ik, &ik, error)) return false;
   std::vector<Eigen::VectorXd> neutral_poses;
-  if (!StartingPoses(base, neutral_sub, options.ik, &neutral_poses, error)) return false;
+  for (int k = 0; k < neutral_sub.num_frames(); ++k) neutral_poses.push_back(ik.poses.row(k).transpose());
   const double range = JointRange(base, neutral_poses);
   if (neutral_sub.num_frames() > 1 && range >= options.static_joint_range_rad) {
     char text[160];
@@ -115,6 +117,9 @@ bool AddNeutralFrame(const kinematics::Model& base,
 }
 
 // The joint problem's geometry unknowns (the poses are the caller's) and the problem itself.
+// Ceres orders the blocks of an elimination group by address, so the solution's last bits depend
+// on the order the unknowns and the problem are allocated in: the unknowns first, then the
+// problem (SetUpUnknowns, then AddMarkerResiduals creates it).
 struct JointProblem {
   const kinematics::Model* base = nullptr;
   int num_groups = 0;
@@ -122,7 +127,7 @@ struct JointProblem {
   std::vector<double> scales;       // per group; one unused value when there is none
   std::vector<Eigen::Vector3d> offsets;
   std::vector<int> seen;            // observations per marker
-  ceres::Problem problem;
+  std::unique_ptr<ceres::Problem> problem;
 };
 
 void SetUpUnknowns(const kinematics::Model& base,
@@ -146,6 +151,7 @@ void AddMarkerResiduals(const Observations& sub,
                         const RobustLossOptions& loss_options,
                         std::vector<Eigen::VectorXd>* poses,
                         JointProblem* joint) {
+  joint->problem = std::make_unique<ceres::Problem>();
   ceres::LossFunction* loss = MakeLossFunction(loss_options);
   std::unique_ptr<ceres::LossFunction> unused_loss(loss);  // owned by the problem once used
   bool loss_used = false;
@@ -153,7 +159,7 @@ void AddMarkerResiduals(const Observations& sub,
     std::vector<double*> blocks = {(*poses)[o.frame].data()};
     if (joint->num_groups > 0) blocks.push_back(joint->scales.data());
     blocks.push_back(joint->offsets[o.marker].data());
-    joint->problem.AddResidualBlock(
+    joint->problem->AddResidualBlock(
         residuals::CalibratedMarkerResidual::Create(
             joint->base, joint->group_of_joint, joint->num_groups, o.marker, o.y_W)
             .release(),
@@ -168,13 +174,13 @@ void BoundPoses(std::vector<Eigen::VectorXd>* poses, JointProblem* joint) {
   const kinematics::Model& base = *joint->base;
   for (Eigen::VectorXd& pose : *poses) {
     double* q = pose.data();
-    if (!joint->problem.HasParameterBlock(q)) continue;
+    if (!joint->problem->HasParameterBlock(q)) continue;
     for (int dof = 6; dof < base.num_dofs(); ++dof) {
       const auto& limits = base.dof_limits(dof);
       if (!limits.has_position) continue;
       q[dof] = std::clamp(q[dof], limits.lower, limits.upper);
-      joint->problem.SetParameterLowerBound(q, dof, limits.lower);
-      joint->problem.SetParameterUpperBound(q, dof, limits.upper);
+      joint->problem->SetParameterLowerBound(q, dof, limits.lower);
+      joint->problem->SetParameterUpperBound(q, dof, limits.upper);
     }
   }
 }
@@ -196,8 +202,8 @@ void AddPosePriors(const CalibrationOptions& options,
   }
   for (int k = 0; k < static_cast<int>(poses->size()); ++k) {
     const double stiffness = k == neutral_frame ? options.neutral_pose_stiffness : options.pose_stiffness;
-    if (stiffness > 0 && joint->problem.HasParameterBlock((*poses)[k].data())) {
-      joint->problem.AddResidualBlock(new ceres::NormalPrior(stiffness * A, standing), nullptr, (*poses)[k].data());
+    if (stiffness > 0 && joint->problem->HasParameterBlock((*poses)[k].data())) {
+      joint->problem->AddResidualBlock(new ceres::NormalPrior(stiffness * A, standing), nullptr, (*poses)[k].data());
     }
   }
 }
@@ -209,14 +215,14 @@ void AddOffsetPriors(const CalibrationOptions& options, bool static_trial, Joint
   for (int j = 0; j < base.num_markers(); ++j) {
     if (joint->seen[j] == 0) continue;
     if (!options.estimate_offsets) {
-      joint->problem.SetParameterBlockConstant(joint->offsets[j].data());
+      joint->problem->SetParameterBlockConstant(joint->offsets[j].data());
       continue;
     }
     double stiffness = base.markers()[j].stiffness >= 0 ? base.markers()[j].stiffness : options.offset_stiffness;
     if (static_trial) stiffness = std::max(stiffness, options.static_offset_stiffness);
     const double a = stiffness * base.markers()[j].weight * std::sqrt(static_cast<double>(joint->seen[j]));
     if (a > 0) {
-      joint->problem.AddResidualBlock(
+      joint->problem->AddResidualBlock(
           new ceres::NormalPrior(a * Eigen::Matrix3d::Identity(), base.markers()[j].p_BM), nullptr,
           joint->offsets[j].data());
     }
@@ -235,12 +241,12 @@ void AddScalePriors(const CalibrationOptions& options,
     A(g, g) = options.scale_stiffness * std::sqrt(static_cast<double>(num_solve_frames)) * groups[g].length_before_m;
   }
   if (options.scale_stiffness > 0) {
-    joint->problem.AddResidualBlock(new ceres::NormalPrior(A, Eigen::VectorXd::Ones(num_groups)), nullptr,
+    joint->problem->AddResidualBlock(new ceres::NormalPrior(A, Eigen::VectorXd::Ones(num_groups)), nullptr,
                                     joint->scales.data());
   }
   for (int g = 0; g < num_groups; ++g) {
-    joint->problem.SetParameterLowerBound(joint->scales.data(), g, options.min_scale);
-    joint->problem.SetParameterUpperBound(joint->scales.data(), g, options.max_scale);
+    joint->problem->SetParameterLowerBound(joint->scales.data(), g, options.min_scale);
+    joint->problem->SetParameterUpperBound(joint->scales.data(), g, options.max_scale);
   }
 }
 
@@ -254,7 +260,7 @@ void SolveJointProblem(const CalibrationOptions& options,
   solver.linear_solver_type = ceres::DENSE_SCHUR;
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (Eigen::VectorXd& pose : *poses) {
-    if (joint->problem.HasParameterBlock(pose.data())) ordering->AddElementToGroup(pose.data(), 0);
+    if (joint->problem->HasParameterBlock(pose.data())) ordering->AddElementToGroup(pose.data(), 0);
   }
   if (joint->num_groups > 0) ordering->AddElementToGroup(joint->scales.data(), 1);
   for (int j = 0; j < joint->base->num_markers(); ++j) {
@@ -267,7 +273,7 @@ void SolveJointProblem(const CalibrationOptions& options,
   solver.gradient_tolerance = 1e-12;
   solver.parameter_tolerance = 1e-10;
   ceres::Solver::Summary summary;
-  ceres::Solve(solver, &joint->problem, &summary);
+  ceres::Solve(solver, joint->problem.get(), &summary);
   result->iterations = static_cast<int>(summary.iterations.size()) - 1;
   result->termination = ceres::TerminationTypeToString(summary.termination_type);
 }
