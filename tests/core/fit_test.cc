@@ -10,6 +10,7 @@
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
 #include "core/fit/adaptive_fit.h"
+#include "core/fit/fit_errors.h"
 #include "core/fit/model_files.h"
 #include "core/synth/synth.h"
 #include "kinematics/urdf_loader.h"

@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "core/fit/fit.h"
+#include "core/fit/fit_errors.h"
 #include "core/synth/synth.h"
 #include "tests/core/fit_test_support.h"
 
