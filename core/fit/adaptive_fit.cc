@@ -130,6 +130,321 @@ int RemoveSmallWavelets(const FitOptions& options,
   return removed;
 }
 
+// The start poses the initial coefficients project: the per-frame IK's when asked for (with
+// their per-frame marker RMS in `ik_rms`), `base_poses` otherwise.
+bool StartPoses(const kinematics::Model& model,
+                const Observations& observations,
+                const FitOptions& options,
+                const Eigen::MatrixXd& base_poses,
+                Eigen::MatrixXd* poses,
+                std::vector<double>* ik_rms,
+                std::string* error) {
+  *poses = base_poses;
+  if (options.initial_guess != InitialGuess::kSequential) return true;
+  // A good start keeps the limbs out of local minima that the rigid start (joints at zero)
+  // falls into; the per-frame solves cost a small fraction of one batch iteration.
+  FrameIkResult ik;
+  // A robust batch fit starts from a robust per-frame IK: a plain one follows swapped labels
+  // and outliers, and the solve then starts in the wrong minimum.
+  FrameIkOptions frame_ik = options.frame_ik;
+  if (frame_ik.loss.type == LossType::kNone) frame_ik.loss.type = options.marker_loss.type;
+  if (!SolveFrameIk(model, observations, frame_ik, base_poses, &ik, error)) return false;
+  *poses = std::move(ik.poses);
+  *ik_rms = std::move(ik.errors.per_frame_rms_m);
+  return true;
+}
+
+// The robust weights of a loss applied by reweighting (internal/robust_weights.h): the solves
+// see `solved()`, and the refinement, stall, stop and best-round rules judge `judged()`, the
+// observations the loss has not discounted. Without reweighting both are the observations.
+class Reweighting {
+ public:
+  Reweighting(const kinematics::Model& model,
+              const Observations& observations,
+              const FitOptions& options,
+              const Eigen::MatrixXd& start_poses,
+              double tolerance_m)
+      : model_(model),
+        observations_(observations),
+        options_(options),
+        enabled_(internal::AppliesLossByReweighting(options)),
+        tolerance_m_(tolerance_m) {
+    if (!enabled_) return;
+    noise_m_ = EstimateMarkerNoise(observations);
+    ik_weights_ = internal::RobustWeights(model,
+                                          observations,
+                                          internal::ResidualNorms(model, observations, start_poses),
+                                          options.marker_loss,
+                                          noise_m_);
+  }
+
+  // The first weights. The start basis follows a motion to within 0.08 s, and so it can follow
+  // labels swapped for half a second too, with the weights from the per-frame IK alone (robust,
+  // but a swap between markers of one body still bends it). The first weights come instead from
+  // the IK's poses projected onto the coarsest level, which cannot follow such a swap: there the
+  // swapped samples stand out. Where that basis misses fast movements, the frames are
+  // unresolved and the IK's weights hold (see Update). A Ceres solve at that level would not
+  // change the weights much: from the projection its Gauss-Newton steps overshoot, and most of a
+  // capped solve's iterations were rejected steps.
+  void Start(const basis::MultiresolutionBasis& basis,
+             const Eigen::MatrixXd& coefficients,
+             const std::vector<double>& frame_s,
+             const Eigen::MatrixXd& start_poses) {
+    if (!enabled_) return;
+    const int weight_level = std::min(kWeightLevel + internal::LevelShift(observations_.duration()),
+                                      basis.coarse_level());
+    if (options_.method == Method::kWavelet && weight_level < basis.coarse_level()) {
+      const basis::MultiresolutionBasis coarse(options_.basis.degree, weight_level, weight_level);
+      Update(coarse, InitialCoefficients(model_, coarse, frame_s, start_poses));
+    } else {
+      Update(basis, coefficients);
+    }
+  }
+
+  // The weights at the trajectory of `coefficients` over `basis`. In a frame the fit does not
+  // resolve yet (its median residual above the tolerance: a coarse early round misses fast
+  // movements by far more than the noise), a sample counts as an outlier only where the
+  // per-frame IK, robust itself and free of the basis' resolution, disagrees with it too. Where
+  // the fit resolves the frame, its own residuals decide, which also catches labels swapped for
+  // long enough that the per-frame IK followed them.
+  void Update(const basis::MultiresolutionBasis& basis, const Eigen::MatrixXd& coefficients) {
+    if (!enabled_) return;
+    const Eigen::MatrixXd q = BasisTrajectory(basis,
+                                              coefficients,
+                                              model_.dof_names(),
+                                              observations_.start_time(),
+                                              observations_.duration())
+                                  .Evaluate(observations_.times, 0);
+    const std::vector<double> norms = internal::ResidualNorms(model_, observations_, q);
+    std::vector<double> weights =
+        internal::RobustWeights(model_, observations_, norms, options_.marker_loss, noise_m_);
+    std::vector<double> frame;
+    for (int k = 0; k < observations_.num_frames(); ++k) {
+      const int begin = observations_.frame_begin[k], end = observations_.frame_begin[k + 1];
+      if (begin == end) continue;
+      frame.assign(norms.begin() + begin, norms.begin() + end);
+      std::nth_element(frame.begin(), frame.begin() + frame.size() / 2, frame.end());
+      if (frame[frame.size() / 2] <= tolerance_m_) continue;
+      for (int i = begin; i < end; ++i) weights[i] = std::max(weights[i], ik_weights_[i]);
+    }
+    internal::ApplyWeights(observations_, weights, kInlierWeight, &weighted_, &inliers_);
+  }
+
+  const Observations& solved() const { return enabled_ ? weighted_ : observations_; }
+  const Observations& judged() const { return enabled_ ? inliers_ : observations_; }
+
+ private:
+  const kinematics::Model& model_;
+  const Observations& observations_;
+  const FitOptions& options_;
+  const bool enabled_;
+  const double tolerance_m_;
+  double noise_m_ = 0;
+  std::vector<double> ik_weights_;  // from the start poses
+  Observations weighted_, inliers_;
+};
+
+// The state the rounds of §3.3 carry from one to the next (basis, coefficients, weights, the
+// bookkeeping of the refinement rules, the best round) and the steps of a round; FitAdaptive
+// below is the loop over them.
+class AdaptiveFit {
+ public:
+  AdaptiveFit(const kinematics::Model& model,
+              const Observations& observations,
+              const FitOptions& options,
+              const Eigen::MatrixXd& start_poses,
+              std::vector<double> ik_rms,
+              FitResult* result)
+      : model_(model),
+        observations_(observations),
+        options_(options),
+        result_(result),
+        adaptive_(options.method == Method::kWavelet),
+        frame_s_(observations.NormalisedTimes()),
+        ik_rms_(std::move(ik_rms)),
+        basis_(StartBasis(options, observations.duration())),
+        coefficients_(InitialCoefficients(model, basis_, frame_s_, start_poses)),
+        tolerance_m_(options.refinement.tolerance_m > 0 ? options.refinement.tolerance_m
+                                                        : DefaultToleranceM(observations)),
+        weights_(model, observations, options, start_poses, tolerance_m_),
+        stalled_(observations.num_frames(), false),
+        refined_(observations.num_frames(), false),
+        full_iterations_(options.solver.ceres.max_num_iterations),
+        cap_(adaptive_ && options.refinement.round_iterations > 0
+                 ? std::min(options.refinement.round_iterations, full_iterations_)
+                 : full_iterations_),
+        best_{-1, basis_, {}, {}} {
+    result_->tolerance_m = tolerance_m_;
+    weights_.Start(basis_, coefficients_, frame_s_, start_poses);
+    if (adaptive_ && options.refinement.refine_initial_guess &&
+        options.initial_guess == InitialGuess::kSequential) {
+      added_ = RefineOnInitialGuess(model,
+                                    weights_.judged(),
+                                    frame_s_,
+                                    start_poses,
+                                    ik_rms_,
+                                    tolerance_m_,
+                                    banned_,
+                                    &basis_,
+                                    &coefficients_);
+    }
+  }
+
+  int max_rounds() const { return adaptive_ ? options_.refinement.max_rounds : 1; }
+
+  // Solve: eq. (5) over the current basis from the last coefficients, capped unless
+  // `uncapped`. @returns false for a round stopped by the cap.
+  bool Solve(bool uncapped) {
+    // Only bases of the coarse B-splines and at most one wavelet level are capped: those cannot
+    // fit a motion and only show where it needs resolution. Capping finer rounds too let slowly
+    // converging problems (robot fits with physical terms) add every wavelet of every level.
+    if (basis_.finest_level() > basis_.coarse_level() + 1) uncapped = true;
+    FitOptions round_options = options_;
+    round_options.solver.ceres.max_num_iterations = uncapped ? full_iterations_ : cap_;
+    RoundSolve solve =
+        SolveRound(model_, weights_.solved(), round_options, basis_, &parameters_, &coefficients_);
+    result_->iterations += solve.summary.iterations;
+    result_->solver_seconds += solve.summary.seconds;
+    result_->termination = solve.summary.termination;
+    result_->final_cost = solve.summary.cost;
+    last_jacobian_ = std::move(solve.jacobian);
+    last_solve_ = solve.summary;
+    return !(!uncapped && cap_ < full_iterations_ && solve.summary.iterations >= cap_ &&
+             solve.summary.termination == "NO_CONVERGENCE");
+  }
+
+  // Reweigh: the robust weights at the round's solution.
+  void Reweigh() { weights_.Update(basis_, coefficients_); }
+
+  // The round's errors over the observations the rules judge.
+  FitErrors Judge() const { return ComputeFitErrors(model_, weights_.judged(), CurrentTrajectory()); }
+
+  // The round's RoundSummary, to on_round and the result; the changes it reports are cleared.
+  void Record(int round, const FitErrors& errors, double seconds) {
+    RoundSummary summary;
+    summary.round = round;
+    summary.functions_per_level = internal::FunctionsPerLevel(basis_);
+    summary.num_functions = basis_.num_active();
+    summary.added = added_;
+    summary.removed = removed_;
+    summary.cost = last_solve_.cost;
+    summary.marker_rms_m = errors.marker_rms_m;
+    summary.seconds = seconds;
+    summary.iterations = last_solve_.iterations;
+    summary.termination = last_solve_.termination;
+    if (options_.on_round) options_.on_round(summary);
+    result_->rounds.push_back(std::move(summary));
+    added_ = removed_ = 0;
+  }
+
+  // Keep the best: the converged round with the lowest marker RMS. A last round that removed
+  // wavelets can end worse than the one before (the stop rule sees the loss, but the solution is
+  // already gone). A round stopped by the cap is no candidate: it has not traded the marker fit
+  // against the prior and the terms yet (with velocity limits, a capped first round far outside
+  // them fits the markers best).
+  void KeepIfBest(int round) {
+    if (best_.round >= 0 &&
+        !(result_->rounds[round].marker_rms_m < result_->rounds[best_.round].marker_rms_m)) {
+      return;
+    }
+    best_.round = round;
+    best_.basis = basis_;
+    best_.coefficients = coefficients_;
+    if (options_.compute_jacobian) best_.jacobian = last_jacobian_;
+  }
+
+  // Stable: the last change of the active set bought less than 1 % of marker RMS.
+  bool Stable(int round) const {
+    return round >= 1 && result_->rounds[round - 1].marker_rms_m - result_->rounds[round].marker_rms_m <
+                             0.01 * result_->rounds[round - 1].marker_rms_m;
+  }
+
+  // Intervals refined last round that did not improve enough stay at their resolution.
+  void MarkStalled(const FitErrors& errors) {
+    internal::MarkStalled(errors.per_frame_rms_m,
+                          previous_rms_,
+                          refined_,
+                          ik_rms_,
+                          options_.refinement.min_improvement,
+                          &stalled_);
+    previous_rms_ = errors.per_frame_rms_m;
+  }
+
+  // Remove: the wavelets whose coefficients are all small, banned from then on. @returns the
+  // number removed.
+  int Remove() {
+    const std::vector<basis::FunctionId> old_active = basis_.active();
+    removed_ = RemoveSmallWavelets(options_, coefficients_, &basis_, &banned_);
+    if (removed_ > 0) coefficients_ = internal::Remap(old_active, coefficients_, basis_);
+    return removed_;
+  }
+
+  // Refine: the next finer wavelets centred where the fit is poor (and not stalled), starting
+  // at zero. @returns the number added.
+  int Refine(const FitErrors& errors) {
+    const std::vector<basis::FunctionId> old_active = basis_.active();
+    std::vector<bool> poor(observations_.num_frames());
+    for (int k = 0; k < observations_.num_frames(); ++k) {
+      poor[k] = errors.per_frame_rms_m[k] > tolerance_m_ && !stalled_[k];
+    }
+    added_ = internal::AddWaveletsWherePoor(poor, banned_, frame_s_, &basis_, &refined_);
+    if (added_ > 0) coefficients_ = internal::Remap(old_active, coefficients_, basis_);
+    return added_;
+  }
+
+  // The answer: the best round's solution when the last ended more than 1 % worse.
+  void Finish() {
+    const bool use_best = adaptive_ && result_->rounds.back().marker_rms_m >
+                                           1.01 * result_->rounds[best_.round].marker_rms_m;
+    result_->best_round = use_best ? best_.round : static_cast<int>(result_->rounds.size()) - 1;
+    if (use_best) {
+      basis_ = best_.basis;
+      coefficients_ = best_.coefficients;
+      result_->final_cost = result_->rounds[best_.round].cost;
+      result_->termination = result_->rounds[best_.round].termination;
+    }
+    if (options_.compute_jacobian)
+      result_->jacobian = use_best ? std::move(best_.jacobian) : std::move(last_jacobian_);
+    result_->trajectory = std::make_shared<const BasisTrajectory>(CurrentTrajectory());
+    result_->term_parameters = parameters_.values();
+  }
+
+ private:
+  BasisTrajectory CurrentTrajectory() const {
+    return BasisTrajectory(basis_,
+                           coefficients_,
+                           model_.dof_names(),
+                           observations_.start_time(),
+                           observations_.duration());
+  }
+
+  const kinematics::Model& model_;
+  const Observations& observations_;
+  const FitOptions& options_;
+  FitResult* const result_;
+  const bool adaptive_;
+  const std::vector<double> frame_s_;
+  const std::vector<double> ik_rms_;  // per-frame marker RMS of the sequential IK, when computed
+  basis::MultiresolutionBasis basis_;
+  Eigen::MatrixXd coefficients_;
+  const double tolerance_m_;
+  Reweighting weights_;
+  std::set<internal::FunctionKey> banned_;  // removed once: never re-added (no oscillation)
+  std::vector<bool> stalled_, refined_;
+  std::vector<double> previous_rms_;
+  int added_ = 0, removed_ = 0;  // since the last round recorded
+  SolveSummary last_solve_;
+  residuals::TermParameters parameters_;  // the terms' own blocks, carried from round to round
+  const int full_iterations_, cap_;
+  Eigen::SparseMatrix<double, Eigen::RowMajor> last_jacobian_;
+  struct BestRound {
+    int round;
+    basis::MultiresolutionBasis basis;
+    Eigen::MatrixXd coefficients;
+    Eigen::SparseMatrix<double, Eigen::RowMajor> jacobian;
+  } best_;
+};
+
 }  // namespace
 
 basis::MultiresolutionBasis StartBasis(const FitOptions& options, double duration) {
@@ -155,219 +470,37 @@ bool FitAdaptive(const kinematics::Model& model,
                  const Eigen::MatrixXd& base_poses,
                  FitResult* result,
                  std::string* error) {
-  const std::vector<double> frame_s = observations.NormalisedTimes();
-  const bool adaptive = options.method == Method::kWavelet;
-  basis::MultiresolutionBasis basis = StartBasis(options, observations.duration());
-  Eigen::MatrixXd poses = base_poses;
-  std::vector<double> ik_rms;  // per-frame marker RMS of the sequential IK, when computed
-  if (options.initial_guess == InitialGuess::kSequential) {
-    // A good start keeps the limbs out of local minima that the rigid start (joints at zero)
-    // falls into; the per-frame solves cost a small fraction of one batch iteration.
-    FrameIkResult ik;
-    // A robust batch fit starts from a robust per-frame IK: a plain one follows swapped labels
-    // and outliers, and the solve then starts in the wrong minimum.
-    FrameIkOptions frame_ik = options.frame_ik;
-    if (frame_ik.loss.type == LossType::kNone) frame_ik.loss.type = options.marker_loss.type;
-    if (!SolveFrameIk(model, observations, frame_ik, base_poses, &ik, error)) return false;
-    poses = std::move(ik.poses);
-    ik_rms = std::move(ik.errors.per_frame_rms_m);
-  }
-  Eigen::MatrixXd coefficients = InitialCoefficients(model, basis, frame_s, poses);
-  result->tolerance_m = options.refinement.tolerance_m > 0 ? options.refinement.tolerance_m
-                                                           : DefaultToleranceM(observations);
-  auto to_trajectory = [&](const Eigen::MatrixXd& c) {
-    return BasisTrajectory(
-        basis, c, model.dof_names(), observations.start_time(), observations.duration());
-  };
-  // With a reweighted robust loss the solves see `weighted`, and the refinement, stall, stop
-  // and best-round rules judge `inliers`: the observations the loss has not discounted.
-  const bool reweight = internal::AppliesLossByReweighting(options);
-  const double noise_m = reweight ? EstimateMarkerNoise(observations) : 0;
-  Observations weighted, inliers;
-  // In a frame the fit does not resolve yet (its median residual above the tolerance: a coarse
-  // early round misses fast movements by far more than the noise), a sample counts as an
-  // outlier only where the per-frame IK, robust itself and free of the basis' resolution,
-  // disagrees with it too. Where the fit resolves the frame, its own residuals decide, which
-  // also catches labels swapped for long enough that the per-frame IK followed them.
-  std::vector<double> ik_weights;
-  if (reweight) {
-    ik_weights = internal::RobustWeights(model, observations, internal::ResidualNorms(model, observations, poses),
-                                         options.marker_loss, noise_m);
-  }
-  auto reweigh = [&]() {
-    if (!reweight) return;
-    const Eigen::MatrixXd q = to_trajectory(coefficients).Evaluate(observations.times, 0);
-    const std::vector<double> norms = internal::ResidualNorms(model, observations, q);
-    std::vector<double> weights = internal::RobustWeights(model, observations, norms, options.marker_loss, noise_m);
-    std::vector<double> frame;
-    for (int k = 0; k < observations.num_frames(); ++k) {
-      const int begin = observations.frame_begin[k], end = observations.frame_begin[k + 1];
-      if (begin == end) continue;
-      frame.assign(norms.begin() + begin, norms.begin() + end);
-      std::nth_element(frame.begin(), frame.begin() + frame.size() / 2, frame.end());
-      if (frame[frame.size() / 2] <= result->tolerance_m) continue;
-      for (int i = begin; i < end; ++i) weights[i] = std::max(weights[i], ik_weights[i]);
-    }
-    internal::ApplyWeights(observations, weights, kInlierWeight, &weighted, &inliers);
-  };
-  reweigh();
-  // The start basis follows a motion to within 0.08 s, and so it can follow labels swapped for
-  // half a second too, with the weights from the per-frame IK alone (robust, but a swap between
-  // markers of one body still bends it). The first weights come instead from the IK's poses
-  // projected onto the coarsest level, which cannot follow such a swap: there the swapped samples
-  // stand out. Where that basis misses fast movements, the frames are unresolved and the IK's
-  // weights hold (see reweigh). A Ceres solve at that level would not change the weights much:
-  // from the projection its Gauss-Newton steps overshoot, and most of a capped solve's
-  // iterations were rejected steps.
-  const int weight_level = std::min(kWeightLevel + internal::LevelShift(observations.duration()),
-                                    basis.coarse_level());
-  if (reweight && adaptive && weight_level < basis.coarse_level()) {
-    const basis::MultiresolutionBasis fine = basis;
-    const Eigen::MatrixXd fine_coefficients = coefficients;
-    basis = basis::MultiresolutionBasis(options.basis.degree, weight_level, weight_level);
-    coefficients = InitialCoefficients(model, basis, frame_s, poses);
-    reweigh();
-    basis = fine;
-    coefficients = fine_coefficients;
-  }
-  const Observations& solved = reweight ? weighted : observations;
-  const Observations& judged = reweight ? inliers : observations;
-
-  std::set<internal::FunctionKey> banned;  // removed once: never re-added (no oscillation)
-  std::vector<bool> stalled(observations.num_frames(), false);
-  std::vector<bool> refined(observations.num_frames(), false);
-  std::vector<double> previous_rms;
-  int added = 0, removed = 0;
-  if (adaptive && options.refinement.refine_initial_guess &&
-      options.initial_guess == InitialGuess::kSequential) {
-    added = RefineOnInitialGuess(model,
-                                 judged,
-                                 frame_s,
-                                 poses,
-                                 ik_rms,
-                                 result->tolerance_m,
-                                 banned,
-                                 &basis,
-                                 &coefficients);
-  }
-  residuals::TermParameters parameters;  // the terms' own blocks, carried from round to round
-  // The converged round with the lowest marker RMS: a last round that removed wavelets can end
-  // worse than the one before (the stop rule sees the loss, but the solution is already gone). A
-  // round stopped by the cap is no candidate: it has not traded the marker fit against the prior
-  // and the terms yet (with velocity limits, a capped first round far outside them fits the
-  // markers best).
-  int best_round = -1;
-  basis::MultiresolutionBasis best_basis = basis;
-  Eigen::MatrixXd best_coefficients;
-  Eigen::SparseMatrix<double, Eigen::RowMajor> best_jacobian, last_jacobian;
-  const int max_rounds = adaptive ? options.refinement.max_rounds : 1;
-  const int full_iterations = options.solver.ceres.max_num_iterations;
-  const int cap = adaptive && options.refinement.round_iterations > 0
-                      ? std::min(options.refinement.round_iterations, full_iterations)
-                      : full_iterations;
-  FitOptions round_options = options;
+  Eigen::MatrixXd poses;
+  std::vector<double> ik_rms;
+  if (!StartPoses(model, observations, options, base_poses, &poses, &ik_rms, error)) return false;
+  AdaptiveFit fit(model, observations, options, poses, std::move(ik_rms), result);
+  const int max_rounds = fit.max_rounds();
   bool uncapped = false;  // this round re-solves a capped round's basis to convergence
   for (int round = 0;; ++round) {
     const auto round_start = Clock::now();
     // The last round the limit allows is solved uncapped too: it is the answer.
     if (round + 1 >= max_rounds) uncapped = true;
-    // Only bases of the coarse B-splines and at most one wavelet level are capped: those cannot
-    // fit a motion and only show where it needs resolution. Capping finer rounds too let slowly
-    // converging problems (robot fits with physical terms) add every wavelet of every level.
-    if (basis.finest_level() > basis.coarse_level() + 1) uncapped = true;
-    round_options.solver.ceres.max_num_iterations = uncapped ? full_iterations : cap;
-    RoundSolve solve = SolveRound(model, solved, round_options, basis, &parameters, &coefficients);
-    const bool unconverged = !uncapped && cap < full_iterations && solve.summary.iterations >= cap &&
-                             solve.summary.termination == "NO_CONVERGENCE";
-    result->iterations += solve.summary.iterations;
-    result->solver_seconds += solve.summary.seconds;
-    result->termination = solve.summary.termination;
-    result->final_cost = solve.summary.cost;
-    last_jacobian = std::move(solve.jacobian);
-    reweigh();
-    const FitErrors errors = ComputeFitErrors(model, judged, to_trajectory(coefficients));
-    RoundSummary summary;
-    summary.round = round;
-    summary.functions_per_level = internal::FunctionsPerLevel(basis);
-    summary.num_functions = basis.num_active();
-    summary.added = added;
-    summary.removed = removed;
-    summary.cost = solve.summary.cost;
-    summary.marker_rms_m = errors.marker_rms_m;
-    summary.seconds = SecondsSince(round_start);
-    summary.iterations = solve.summary.iterations;
-    summary.termination = solve.summary.termination;
-    if (options.on_round) options.on_round(summary);
-    result->rounds.push_back(std::move(summary));
-    if (!unconverged &&
-        (best_round < 0 || errors.marker_rms_m < result->rounds[best_round].marker_rms_m)) {
-      best_round = round;
-      best_basis = basis;
-      best_coefficients = coefficients;
-      if (options.compute_jacobian) best_jacobian = last_jacobian;
-    }
+    const bool converged = fit.Solve(uncapped);
+    fit.Reweigh();
+    const FitErrors errors = fit.Judge();
+    fit.Record(round, errors, SecondsSince(round_start));
     // A round stopped by the cap only shows where resolution is missing: it adds wavelets
     // there, but the stop, stall and removal rules, which compare converged fits, wait for a
-    // converged round. With nothing to add, or at the round limit, the same basis is solved
-    // again without the cap, and the rules judge that solve.
-    uncapped = false;
-    if (unconverged) {
-      added = removed = 0;
-      if (round + 1 < max_rounds) {
-        const std::vector<basis::FunctionId> old_active = basis.active();
-        std::vector<bool> poor(observations.num_frames());
-        for (int k = 0; k < observations.num_frames(); ++k) {
-          poor[k] = errors.per_frame_rms_m[k] > result->tolerance_m && !stalled[k];
-        }
-        added = internal::AddWaveletsWherePoor(poor, banned, frame_s, &basis, &refined);
-        if (added > 0) {
-          coefficients = internal::Remap(old_active, coefficients, basis);
-          continue;
-        }
-      }
-      uncapped = true;
+    // converged round. With nothing to add the same basis is solved again without the cap, and
+    // the rules judge that solve. (The last round is never capped.)
+    if (!converged) {
+      uncapped = fit.Refine(errors) == 0;
       continue;
     }
-    if (round + 1 >= max_rounds) break;
-    // Stable: the last change of the active set bought less than 1 % of marker RMS.
-    if (round >= 1 && result->rounds[round - 1].marker_rms_m - errors.marker_rms_m <
-                          0.01 * result->rounds[round - 1].marker_rms_m) {
-      break;
-    }
-    // Intervals refined last round that did not improve enough stay at their resolution.
-    internal::MarkStalled(errors.per_frame_rms_m,
-                          previous_rms,
-                          refined,
-                          ik_rms,
-                          options.refinement.min_improvement,
-                          &stalled);
-    previous_rms = errors.per_frame_rms_m;
-
-    const std::vector<basis::FunctionId> old_active = basis.active();
-    removed = RemoveSmallWavelets(options, coefficients, &basis, &banned);
-    // Add the next finer wavelets centred where the fit is poor.
-    std::vector<bool> poor(observations.num_frames());
-    for (int k = 0; k < observations.num_frames(); ++k) {
-      poor[k] = errors.per_frame_rms_m[k] > result->tolerance_m && !stalled[k];
-    }
-    added = internal::AddWaveletsWherePoor(poor, banned, frame_s, &basis, &refined);
+    uncapped = false;
+    fit.KeepIfBest(round);
+    if (round + 1 >= max_rounds || fit.Stable(round)) break;
+    fit.MarkStalled(errors);
+    const int removed = fit.Remove();
+    const int added = fit.Refine(errors);
     if (added == 0 && removed == 0) break;
-    coefficients = internal::Remap(old_active, coefficients, basis);
   }
-  // The best round's solution when the last ended more than 1 % worse.
-  const bool use_best = adaptive && result->rounds.back().marker_rms_m >
-                                        1.01 * result->rounds[best_round].marker_rms_m;
-  result->best_round = use_best ? best_round : static_cast<int>(result->rounds.size()) - 1;
-  if (use_best) {
-    basis = best_basis;
-    coefficients = best_coefficients;
-    result->final_cost = result->rounds[best_round].cost;
-    result->termination = result->rounds[best_round].termination;
-  }
-  if (options.compute_jacobian)
-    result->jacobian = use_best ? std::move(best_jacobian) : std::move(last_jacobian);
-  result->trajectory = std::make_shared<const BasisTrajectory>(to_trajectory(coefficients));
-  result->term_parameters = parameters.values();
+  fit.Finish();
   return true;
 }
 
