@@ -83,6 +83,160 @@ Observations SliceObservations(const Observations& observations, int first, int 
   return slice;
 }
 
+namespace {
+
+// Each seam must hold two frames or more: the blend spans from the later window's first frame
+// to the earlier window's last.
+bool CheckOverlaps(const std::vector<std::pair<int, int>>& plan,
+                   const Observations& observations,
+                   const WindowOptions& window_options,
+                   std::string* error) {
+  for (size_t i = 0; i + 1 < plan.size(); ++i) {
+    if (plan[i].second - plan[i + 1].first < 1) {
+      *error = "the window overlap of " + Seconds(window_options.overlap_seconds) + " s holds fewer than 2 frames at " +
+               Seconds(observations.rate) + " Hz";
+      return false;
+    }
+  }
+  return true;
+}
+
+// One window's fit and what it cost.
+struct WindowFit {
+  bool done = false;
+  bool ok = false;
+  std::string error;
+  FitResult result;
+  double seconds = 0;
+};
+
+// The fit of each window of `plan` on its own observations. Each window's base rotation starts
+// on the branch of the whole clip's rigid-fit unwrapping at its first frame, the branch the
+// previous window ends on. With no state passed from one window to the next, the windows solve
+// independently, in any order and on any thread, with the same result.
+class WindowSolver {
+ public:
+  WindowSolver(const kinematics::Model& model,
+               const Observations& observations,
+               const FitOptions& options,
+               const std::vector<std::pair<int, int>>& plan,
+               int threads_per_window)
+      : model_(model),
+        observations_(observations),
+        plan_(plan),
+        window_(options),
+        clip_base_(InitialBasePoses(model, observations, options.base_rotation_reference)) {
+    // Every window fits to the clip's tolerance.
+    if (!(window_.refinement.tolerance_m > 0)) window_.refinement.tolerance_m = DefaultToleranceM(observations);
+    window_.solver.num_threads = threads_per_window;
+  }
+
+  double tolerance_m() const { return window_.refinement.tolerance_m; }
+
+  WindowFit Solve(int i) const {
+    const auto window_start = Clock::now();
+    const auto [first, last] = plan_[i];
+    FitOptions own = window_;
+    if (i > 0 && clip_base_.rows() > 0) own.base_rotation_reference = clip_base_.block<1, 3>(first, 0).transpose();
+    WindowFit fit;
+    {
+      const Observations slice = SliceObservations(observations_, first, last);
+      fit.ok = FitTrajectory(model_, slice, own, &fit.result, &fit.error);
+    }
+    if (!fit.ok) {
+      const std::vector<double>& times = observations_.times;
+      fit.error = "window " + std::to_string(i + 1) + "/" + std::to_string(plan_.size()) + " (" +
+                  Seconds(times[first]) + "-" + Seconds(times[last]) + " s): " + fit.error;
+    }
+    fit.seconds = SecondsSince(window_start);
+    fit.done = true;
+    return fit;
+  }
+
+ private:
+  const kinematics::Model& model_;
+  const Observations& observations_;
+  const std::vector<std::pair<int, int>>& plan_;
+  FitOptions window_;
+  const Eigen::MatrixXd clip_base_;
+};
+
+// Hands out the windows' fits in time order. With more than one worker, `workers` threads solve
+// them ahead (each window on one thread: one window's Ceres solve gains little from more), and
+// stop taking new windows once one has failed; with one, each is solved when asked for.
+class WindowQueue {
+ public:
+  WindowQueue(const WindowSolver& solver, int n, int workers) : solver_(solver), n_(n), fits_(n) {
+    if (workers == 1) return;
+    for (int t = 0; t < workers; ++t) threads_.emplace_back([this]() { Work(); });
+  }
+  ~WindowQueue() { Stop(); }
+
+  WindowFit Next(int i) {
+    if (threads_.empty()) return solver_.Solve(i);
+    std::unique_lock<std::mutex> lock(mutex_);
+    finished_.wait(lock, [&]() { return fits_[i].done; });
+    return std::move(fits_[i]);
+  }
+
+  void Stop() {
+    failed_ = true;
+    for (std::thread& thread : threads_) thread.join();
+    threads_.clear();
+  }
+
+ private:
+  void Work() {
+    for (int i = next_++; i < n_ && !failed_; i = next_++) {
+      WindowFit fit = solver_.Solve(i);
+      if (!fit.ok) failed_ = true;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        fits_[i] = std::move(fit);
+      }
+      finished_.notify_all();
+    }
+  }
+
+  const WindowSolver& solver_;
+  const int n_;
+  std::vector<WindowFit> fits_;
+  std::mutex mutex_;
+  std::condition_variable finished_;
+  std::atomic<int> next_{0};
+  std::atomic<bool> failed_{false};
+  std::vector<std::thread> threads_;
+};
+
+// Window i's summary, its fit's counts added to `result`.
+WindowSummary AddWindow(const Observations& observations,
+                        const std::pair<int, int>& frames,
+                        int i,
+                        WindowFit* fit,
+                        FitResult* result) {
+  const auto [first, last] = frames;
+  const std::vector<double>& times = observations.times;
+  WindowSummary summary;
+  summary.index = i;
+  summary.first_frame = first;
+  summary.last_frame = last;
+  summary.start_time = times[first];
+  summary.end_time = times[last];
+  summary.rounds = static_cast<int>(fit->result.rounds.size());
+  summary.iterations = fit->result.iterations;
+  summary.functions = fit->result.rounds.empty() ? 0 : fit->result.rounds.back().num_functions;
+  summary.marker_rms_m = fit->result.rounds.empty() ? 0 : fit->result.rounds.back().marker_rms_m;
+  summary.seconds = fit->seconds;
+  result->iterations += fit->result.iterations;
+  result->solver_seconds += fit->result.solver_seconds;
+  result->termination = fit->result.termination;
+  result->final_cost += fit->result.final_cost;
+  for (RoundSummary& round : fit->result.rounds) result->rounds.push_back(std::move(round));
+  return summary;
+}
+
+}  // namespace
+
 bool FitTrajectoryWindowed(const kinematics::Model& model,
                            const Observations& observations,
                            const FitOptions& options,
@@ -104,121 +258,33 @@ bool FitTrajectoryWindowed(const kinematics::Model& model,
     *error = "compute_jacobian needs a single window (window_seconds = 0)";
     return false;
   }
+  if (!CheckOverlaps(plan, observations, window_options, error)) return false;
   const int n = static_cast<int>(plan.size());
-  const std::vector<double>& times = observations.times;
-  for (int i = 0; i + 1 < n; ++i) {
-    if (plan[i].second - plan[i + 1].first < 1) {
-      *error = "the window overlap of " + Seconds(window_options.overlap_seconds) + " s holds fewer than 2 frames at " +
-               Seconds(observations.rate) + " Hz";
-      return false;
-    }
-  }
-  FitOptions window = options;
-  if (!(window.refinement.tolerance_m > 0)) window.refinement.tolerance_m = DefaultToleranceM(observations);
-  // Each window's base rotation starts on the branch of the whole clip's rigid-fit unwrapping
-  // at its first frame, the branch the previous window ends on. With no state passed from one
-  // window to the next, the windows solve independently, `num_threads` at a time (each on one
-  // thread: one window's Ceres solve gains little from more), with the same result whatever
-  // the thread count.
-  const Eigen::MatrixXd clip_base = InitialBasePoses(model, observations, options.base_rotation_reference);
   const int workers = std::max(1, std::min(options.solver.num_threads, n));
-  if (workers > 1) window.solver.num_threads = 1;
-  struct Part {
-    bool done = false;
-    bool ok = false;
-    std::string error;
-    FitResult result;
-    double seconds = 0;
-  };
-  std::vector<Part> parts(n);
-  auto solve_window = [&](int i) {
-    const auto window_start = Clock::now();
-    const auto [first, last] = plan[i];
-    FitOptions own = window;
-    if (i > 0 && clip_base.rows() > 0) own.base_rotation_reference = clip_base.block<1, 3>(first, 0).transpose();
-    Part part;
-    {
-      const Observations slice = SliceObservations(observations, first, last);
-      part.ok = FitTrajectory(model, slice, own, &part.result, &part.error);
-    }
-    if (!part.ok) {
-      part.error = "window " + std::to_string(i + 1) + "/" + std::to_string(n) + " (" + Seconds(times[first]) + "-" +
-                   Seconds(times[last]) + " s): " + part.error;
-    }
-    part.seconds = SecondsSince(window_start);
-    part.done = true;
-    return part;
-  };
-  std::mutex mutex;
-  std::condition_variable finished;
-  std::atomic<int> next{0};
-  std::atomic<bool> failed{false};
-  auto work = [&]() {
-    for (int i = next++; i < n && !failed; i = next++) {
-      Part part = solve_window(i);
-      if (!part.ok) failed = true;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        parts[i] = std::move(part);
-      }
-      finished.notify_all();
-    }
-  };
-  std::vector<std::thread> threads;
-  if (workers > 1) {
-    for (int t = 0; t < workers; ++t) threads.emplace_back(work);
-  }
-  auto stop_workers = [&]() {
-    failed = true;
-    for (std::thread& thread : threads) thread.join();
-    threads.clear();
-  };
+  const WindowSolver solver(model, observations, options, plan, workers > 1 ? 1 : options.solver.num_threads);
+  WindowQueue queue(solver, n, workers);
   std::vector<std::shared_ptr<const Trajectory>> trajectories;
   std::vector<std::pair<double, double>> blends;
-  // The windows in time order, each as soon as it is solved (here on one thread).
+  // The windows in time order, each as soon as it is solved.
   for (int i = 0; i < n; ++i) {
-    Part part;
-    if (workers == 1) {
-      part = solve_window(i);
-    } else {
-      std::unique_lock<std::mutex> lock(mutex);
-      finished.wait(lock, [&]() { return parts[i].done; });
-      part = std::move(parts[i]);
-    }
-    if (!part.ok) {
-      stop_workers();
-      *error = part.error;
+    WindowFit fit = queue.Next(i);
+    if (!fit.ok) {
+      *error = fit.error;
       return false;
     }
-    const auto [first, last] = plan[i];
-    if (i + 1 < n) blends.push_back({times[plan[i + 1].first], times[last]});
-    WindowSummary summary;
-    summary.index = i;
-    summary.first_frame = first;
-    summary.last_frame = last;
-    summary.start_time = times[first];
-    summary.end_time = times[last];
-    summary.rounds = static_cast<int>(part.result.rounds.size());
-    summary.iterations = part.result.iterations;
-    summary.functions = part.result.rounds.empty() ? 0 : part.result.rounds.back().num_functions;
-    summary.marker_rms_m = part.result.rounds.empty() ? 0 : part.result.rounds.back().marker_rms_m;
-    summary.seconds = part.seconds;
-    result->iterations += part.result.iterations;
-    result->solver_seconds += part.result.solver_seconds;
-    result->termination = part.result.termination;
-    result->final_cost += part.result.final_cost;
-    for (RoundSummary& round : part.result.rounds) result->rounds.push_back(std::move(round));
-    windows->push_back(summary);
-    trajectories.push_back(std::move(part.result.trajectory));
+    const int last = plan[i].second;
+    if (i + 1 < n) blends.push_back({observations.times[plan[i + 1].first], observations.times[last]});
+    windows->push_back(AddWindow(observations, plan[i], i, &fit, result));
+    trajectories.push_back(std::move(fit.result.trajectory));
     if (window_options.on_window) {
       const double per_frame = SecondsSince(start) / (last + 1);
-      window_options.on_window(summary, n, per_frame * (observations.num_frames() - 1 - last));
+      window_options.on_window(windows->back(), n, per_frame * (observations.num_frames() - 1 - last));
     }
   }
-  stop_workers();
+  queue.Stop();
   result->trajectory =
       std::make_shared<const BlendedTrajectory>(std::move(trajectories), std::move(blends));
-  result->tolerance_m = window.refinement.tolerance_m;
+  result->tolerance_m = solver.tolerance_m();
   result->underdetermined_frames = UnderdeterminedFrames(model, observations);
   result->total_seconds = SecondsSince(start);
   return true;
