@@ -341,11 +341,6 @@ bool SplitFit(const Observations& observations,
   return true;
 }
 
-double BlendWeight(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * x * (10 + x * (-15 + 6 * x));
-}
-
 Eigen::MatrixXd RademacherProbes(int size, int count, uint32_t seed) {
   std::mt19937 random(seed);
   Eigen::MatrixXd probes(size, count);

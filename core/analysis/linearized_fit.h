@@ -124,9 +124,6 @@ bool SplitFit(const Observations& observations,
               std::vector<FitPiece>* pieces,
               std::string* error);
 
-/// The blend weight of the windowed fit, w(x) = 10 x^3 - 15 x^4 + 6 x^5 (core/fit/trajectory.h).
-double BlendWeight(double x);
-
 /// The Hutchinson probes shared by the trace estimates: `count` seeded Rademacher vectors of
 /// `size` entries (columns).
 Eigen::MatrixXd RademacherProbes(int size, int count, uint32_t seed);

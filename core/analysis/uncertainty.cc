@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/fit/blend.h"
 #include "core/fit/fit_errors.h"
 #include "core/fit/internal/robust_weights.h"
 #include "core/analysis/internal/selected_inverse.h"
@@ -161,9 +162,7 @@ bool ComputeUncertainty(const kinematics::Model& model,
     std::vector<double> weights;
     for (size_t i = 0; i < times.size(); ++i) {
       const double t = times[i];
-      double weight = 1;
-      if (w > 0) weight *= BlendWeight((t - blends[w - 1].first) / (blends[w - 1].second - blends[w - 1].first));
-      if (w + 1 < n) weight *= 1 - BlendWeight((t - blends[w].first) / (blends[w].second - blends[w].first));
+      const double weight = WindowWeight(blends, w, t);
       if (weight <= 0) continue;
       window_times.push_back(t);
       rows.push_back(static_cast<int>(i));

@@ -3,9 +3,11 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 
+#include "core/fit/blend.h"
 #include "core/io/atomic_file.h"
 #include "core/io/csv.h"
 
@@ -189,7 +191,6 @@ Eigen::MatrixXd BlendedTrajectory::Evaluate(const std::vector<double>& times,
     if (blended[b].empty()) continue;
     const std::vector<double> picked = pick(blended[b]);
     const auto [t0, t1] = blends_[b];
-    const double length = t1 - t0;
     // Leibniz: (1 - w) qa + w qb = qa + w (qb - qa); the d-th derivative is
     // qa^(d) + sum_j C(d, j) w^(j) (qb - qa)^(d - j).
     Eigen::MatrixXd difference[3];
@@ -198,10 +199,7 @@ Eigen::MatrixXd BlendedTrajectory::Evaluate(const std::vector<double>& times,
     }
     const Eigen::MatrixXd base = windows_[b]->Evaluate(picked, derivative);
     for (size_t j = 0; j < picked.size(); ++j) {
-      const double x = std::clamp((picked[j] - t0) / length, 0.0, 1.0);
-      const double w[3] = {x * x * x * (10 + x * (-15 + 6 * x)),
-                           30 * x * x * (1 - x) * (1 - x) / length,
-                           60 * x * (1 - x) * (1 - 2 * x) / (length * length)};
+      const std::array<double, 3> w = BlendWeights(picked[j], t0, t1);
       const int binomial[3][3] = {{1, 0, 0}, {1, 1, 0}, {1, 2, 1}};
       Eigen::RowVectorXd row = base.row(j);
       for (int order = 0; order <= derivative; ++order) {
