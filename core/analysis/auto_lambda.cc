@@ -96,6 +96,258 @@ std::vector<std::vector<int>> HeldOutFolds(const Observations& observations, con
   return folds;
 }
 
+// One weight of the grid: the criterion and what the selection reports of it.
+struct Point {
+  double lambda, criterion, rss, trace;
+  double joint_change = 0, marker_change = 0;
+  bool admissible = true;
+  Eigen::VectorXd step;  // GCV: H(lambda)^-1 g(lambda), the Gauss-Newton step is -step
+};
+
+// The Gauss-Newton model of a linearised fit at any lambda: the matrices factorised (H, or
+// H - A_f per held-out fold) and one factorisation that serves them all.
+class LambdaCriterionModel {
+ public:
+  LambdaCriterionModel(const kinematics::Model& model,
+                       const Observations& observations,
+                       const FitOptions& options,
+                       const LinearizedFit& fit,
+                       const AutoLambdaOptions& auto_options)
+      : model_(model),
+        observations_(observations),
+        options_(options),
+        fit_(fit),
+        auto_options_(auto_options),
+        held_out_(auto_options.criterion != LambdaCriterion::kGcv),
+        // Every matrix on the pattern of H, so that H(lambda) (and H(lambda) - A_f) is a sum of
+        // value arrays and one symbolic factorisation serves every lambda.
+        pattern_(fit.data_hessian + fit.fixed_hessian + fit.omega),
+        omega_(Aligned(fit.omega)),
+        omega_c_(fit.omega * fit.c),
+        gradient_base_(fit.data_gradient + fit.fixed_gradient),
+        matrix_(pattern_) {
+    if (held_out_) {
+      // Not pattern - omega - A_f: Omega at lambda = 1 dwarfs the data on fine wavelets, and the
+      // difference would lose the data to rounding.
+      for (const LinearizedFit::Fold& fold : fit.folds) {
+        bases_.push_back(Aligned(fit.data_hessian + fit.fixed_hessian - fold.hessian));
+      }
+    } else {
+      bases_.push_back(Aligned(fit.data_hessian + fit.fixed_hessian));
+      probes_ = RademacherProbes(fit.num_coefficients(), auto_options.probes, auto_options.seed);
+      data_probes_ = fit.data_hessian * probes_;
+    }
+    // Every matrix factorised shares the pattern of H: one symbolic analysis (the ordering, most
+    // of a small factorisation's cost) serves every fold at every lambda.
+    factor_.analyzePattern(pattern_);
+  }
+
+  // The criterion at `lambda`: the held-out folds' predicted squared error, or GCV with the
+  // step's size in the joints and at the markers for the admissibility rule.
+  Point Evaluate(double lambda) {
+    const Eigen::VectorXd gradient = gradient_base_ + lambda * omega_c_;
+    Point point{lambda, 0, 0, 0, 0, 0, true, Eigen::VectorXd()};
+    for (size_t f = 0; f < bases_.size(); ++f) {
+      if (!Factorize(bases_[f], lambda)) {
+        point.criterion = std::numeric_limits<double>::infinity();
+        break;
+      }
+      if (held_out_) {
+        const LinearizedFit::Fold& fold = fit_.folds[f];
+        const Eigen::VectorXd delta = -factor_.solve(gradient - fold.gradient);
+        point.criterion += fold.squared_residual + 2 * fold.gradient.dot(delta) + delta.dot(fold.hessian * delta);
+      } else {
+        EvaluateGcv(lambda, gradient, &point);
+      }
+    }
+    VLOG(1) << "lambda " << lambda << ": criterion " << point.criterion;
+    return point;
+  }
+
+  // The full-data step H(lambda)^-1 g(lambda), empty when H(lambda) does not factorise.
+  Eigen::VectorXd FullStep(double lambda) {
+    if (!Factorize(Aligned(fit_.data_hessian + fit_.fixed_hessian), lambda)) return Eigen::VectorXd();
+    return factor_.solve(gradient_base_ + lambda * omega_c_);
+  }
+
+ private:
+  using Llt = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
+
+  Eigen::SparseMatrix<double> Aligned(const Eigen::SparseMatrix<double>& m) const {
+    Eigen::SparseMatrix<double> out = m + 0.0 * pattern_;
+    CHECK_EQ(out.nonZeros(), pattern_.nonZeros()) << "a part outside the pattern of H";
+    return out;
+  }
+
+  // Factorises base + lambda Omega. @returns whether it succeeded.
+  bool Factorize(const Eigen::SparseMatrix<double>& base, double lambda) {
+    Eigen::Map<Eigen::VectorXd>(matrix_.valuePtr(), matrix_.nonZeros()) =
+        Eigen::Map<const Eigen::VectorXd>(base.valuePtr(), base.nonZeros()) +
+        lambda * Eigen::Map<const Eigen::VectorXd>(omega_.valuePtr(), omega_.nonZeros());
+    factor_.factorize(matrix_);
+    return factor_.info() == Eigen::Success;
+  }
+
+  void EvaluateGcv(double lambda, const Eigen::VectorXd& gradient, Point* point) {
+    const double n = fit_.num_data;
+    point->step = factor_.solve(gradient);
+    point->rss = SquaredError(model_, observations_, fit_.TrajectoryOf(fit_.c - point->step, model_.dof_names()),
+                              fit_.weights);
+    // The step's size in the joints (the basis is linear in the coefficients) and at the
+    // markers (its Gauss-Newton image, J_d step).
+    const Eigen::MatrixXd dq = fit_.TrajectoryOf(point->step, model_.dof_names()).Evaluate(observations_.times, 0);
+    const int joints = static_cast<int>(dq.cols()) - 6;
+    if (joints > 0) point->joint_change = std::sqrt(dq.rightCols(joints).squaredNorm() / dq.rows() / joints);
+    point->marker_change = std::sqrt(std::max(point->step.dot(fit_.data_hessian * point->step), 0.0) / n);
+    // Hutchinson: tr(H^-1 A) ~ mean over probes z of z^T H^-1 A z (H symmetric).
+    point->trace = (factor_.solve(probes_).cwiseProduct(data_probes_)).sum() / auto_options_.probes;
+    const double left = n - auto_options_.trace_factor * point->trace;
+    point->criterion = left > 0 ? n * point->rss / (left * left) : std::numeric_limits<double>::infinity();
+    point->admissible = !(auto_options_.max_joint_per_marker > 0) ||
+                        std::abs(lambda / options_.prior.lambda - 1) < 1e-9 ||
+                        point->joint_change <= auto_options_.max_joint_per_marker * point->marker_change;
+  }
+
+  const kinematics::Model& model_;
+  const Observations& observations_;
+  const FitOptions& options_;
+  const LinearizedFit& fit_;
+  const AutoLambdaOptions& auto_options_;
+  const bool held_out_;
+  const Eigen::SparseMatrix<double> pattern_;
+  const Eigen::SparseMatrix<double> omega_;
+  const Eigen::VectorXd omega_c_;
+  const Eigen::VectorXd gradient_base_;
+  std::vector<Eigen::SparseMatrix<double>> bases_;  // the lambda = 0 parts of the matrices
+  Eigen::MatrixXd probes_, data_probes_;            // GCV's Hutchinson probes z and A z
+  Eigen::SparseMatrix<double> matrix_;
+  Llt factor_;
+};
+
+// The grid's points, searched in log lambda by `step` decades within [min_lambda, max_lambda].
+class LambdaSearch {
+ public:
+  LambdaSearch(LambdaCriterionModel* criterion, const AutoLambdaOptions& auto_options)
+      : criterion_(criterion),
+        step_(1.0 / auto_options.points_per_decade),
+        low_(std::log10(auto_options.min_lambda)),
+        high_(std::log10(auto_options.max_lambda)) {}
+
+  const std::vector<Point>& points() const { return points_; }
+
+  // Every point of the grid.
+  void FullGrid() {
+    const int count = static_cast<int>(std::floor((high_ - low_) / step_ + 1e-9)) + 1;
+    for (int i = 0; i < count; ++i) Evaluate(std::pow(10.0, low_ + i * step_));
+  }
+
+  // The criterion is unimodal in log lambda over the range that matters: walk from the fit's
+  // own lambda by `step` in the descending direction until it rises (or the range ends).
+  void Walk(double fit_lambda) {
+    const double centre = std::clamp(std::log10(fit_lambda), low_, high_);
+    for (double x : {centre, centre - step_, centre + step_}) {
+      if (Inside(x)) Evaluate(std::pow(10.0, x));
+    }
+    for (;;) {
+      const double at = std::log10(Best().lambda);
+      bool extended = false;
+      for (double x : {at - step_, at + step_}) {
+        if (Inside(x) && Find(x) == nullptr) {
+          Evaluate(std::pow(10.0, x));
+          extended = true;
+        }
+      }
+      if (!extended) break;
+    }
+  }
+
+  // Below the grid's step around its minimum.
+  void Refine(LambdaRefinement refinement) {
+    const double coarse = std::log10(Best().lambda);
+    const Point* below = Find(coarse - step_);
+    const Point* above = Find(coarse + step_);
+    if (refinement == LambdaRefinement::kParabola && below != nullptr && above != nullptr) {
+      // The vertex of the parabola through the minimum and its neighbours (in log lambda):
+      // within half a step of the minimum, since the middle value is the lowest. One evaluation
+      // where the midpoints take two; skipped when the vertex is the minimum itself.
+      const double f0 = Best().criterion, fl = below->criterion, fh = above->criterion;
+      const double curvature = fl - 2 * f0 + fh;
+      if (std::isfinite(curvature) && curvature > 0) {
+        const double offset = 0.5 * step_ * (fl - fh) / curvature;
+        if (std::abs(offset) > 0.05 * step_) Evaluate(std::pow(10.0, coarse + offset));
+      }
+    } else {
+      // The midpoints (in log lambda) on either side of the minimum.
+      for (double side : {-0.5, 0.5}) {
+        if (Inside(coarse + side * step_)) Evaluate(std::pow(10.0, coarse + side * step_));
+      }
+    }
+  }
+
+  // In increasing lambda, the order the selection reports (and in which Best breaks ties).
+  void Sort() {
+    std::sort(points_.begin(), points_.end(), [](const Point& a, const Point& b) { return a.lambda < b.lambda; });
+  }
+
+  // The lowest criterion among the admissible weights (all, if none is).
+  const Point& Best() const {
+    const bool any = std::any_of(points_.begin(), points_.end(), [](const Point& p) { return p.admissible; });
+    return *std::min_element(points_.begin(), points_.end(), [&](const Point& a, const Point& b) {
+      const bool a_in = a.admissible || !any, b_in = b.admissible || !any;
+      if (a_in != b_in) return a_in;
+      return a.criterion < b.criterion;
+    });
+  }
+
+ private:
+  void Evaluate(double lambda) { points_.push_back(criterion_->Evaluate(lambda)); }
+  bool Inside(double log_lambda) const { return log_lambda > low_ - 1e-9 && log_lambda < high_ + 1e-9; }
+  const Point* Find(double log_lambda) const {
+    for (const Point& point : points_) {
+      if (std::abs(std::log10(point.lambda) - log_lambda) < 1e-6) return &point;
+    }
+    return nullptr;
+  }
+
+  LambdaCriterionModel* const criterion_;
+  const double step_, low_, high_;
+  std::vector<Point> points_;
+};
+
+void RecordPoints(const std::vector<Point>& points, LambdaSelection* selection) {
+  for (const Point& point : points) {
+    selection->lambdas.push_back(point.lambda);
+    selection->criterion.push_back(point.criterion);
+    selection->rss_m2.push_back(point.rss);
+    selection->effective_parameters.push_back(point.trace);
+    selection->joint_change_rad.push_back(point.joint_change);
+    selection->marker_change_m.push_back(point.marker_change);
+    selection->admissible.push_back(point.admissible);
+  }
+}
+
+// The Gauss-Newton prediction at the chosen weight from the full-data step (the trajectory's own
+// coefficients where it did not factorise): started from it, the exact solve needs a Ceres
+// iteration or two instead of walking from the default's solution.
+void Predict(const FitOptions& options,
+             const LinearizedFit& fit,
+             const BasisTrajectory& trajectory,
+             const std::vector<std::string>& dof_names,
+             const Eigen::VectorXd& full_step,
+             LambdaSelection* selection) {
+  Eigen::MatrixXd solve_coefficients = trajectory.coefficients();
+  selection->predicted_cost = std::numeric_limits<double>::quiet_NaN();
+  if (full_step.size() == fit.num_coefficients()) {
+    const Eigen::VectorXd predicted = fit.c - full_step;
+    selection->predicted_cost = fit.Cost(predicted, selection->lambda);
+    solve_coefficients = fit.TrajectoryOf(predicted, dof_names).coefficients();
+    const basis::LiftedBasis lifted(trajectory.basis());
+    const bool lift = options.basis.lift_complete_levels && !options.compute_jacobian && lifted.lifts();
+    if (lift) solve_coefficients = lifted.FromLifted(solve_coefficients);
+  }
+  selection->predicted_coefficients = std::move(solve_coefficients);
+}
+
 }  // namespace
 
 bool ParseLambdaCriterion(const std::string& text, LambdaCriterion* criterion) {
@@ -178,187 +430,33 @@ bool SelectLambda(const kinematics::Model& model,
   selection->method = auto_options.criterion;
   selection->start_time = trajectory.start_time();
   selection->end_time = trajectory.end_time();
-  const double n = fit.num_data;
-  using Llt = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
 
-  // Every matrix on the pattern of H, so that H(lambda) (and H(lambda) - A_f) is a sum of value
-  // arrays and one symbolic factorisation serves every lambda.
-  const Eigen::SparseMatrix<double> pattern = fit.data_hessian + fit.fixed_hessian + fit.omega;
-  auto aligned = [&](const Eigen::SparseMatrix<double>& m) -> Eigen::SparseMatrix<double> {
-    Eigen::SparseMatrix<double> out = m + 0.0 * pattern;
-    CHECK_EQ(out.nonZeros(), pattern.nonZeros()) << "a part outside the pattern of H";
-    return out;
-  };
-  const Eigen::SparseMatrix<double> omega = aligned(fit.omega);
-  const Eigen::VectorXd omega_c = fit.omega * fit.c;
-  const Eigen::VectorXd gradient_base = fit.data_gradient + fit.fixed_gradient;
-  // The bases (lambda = 0 parts) of the matrices factorised: H, or H - A_f per fold.
-  std::vector<Eigen::SparseMatrix<double>> bases;
-  if (held_out) {
-    // Not pattern - omega - A_f: Omega at lambda = 1 dwarfs the data on fine wavelets, and the
-    // difference would lose the data to rounding.
-    for (const LinearizedFit::Fold& fold : fit.folds) {
-      bases.push_back(aligned(fit.data_hessian + fit.fixed_hessian - fold.hessian));
-    }
-  } else {
-    bases.push_back(aligned(fit.data_hessian + fit.fixed_hessian));
-  }
-  // Every matrix factorised shares the pattern of H: one symbolic analysis (the ordering, most
-  // of a small factorisation's cost) serves every fold at every lambda.
-  Llt factor;
-  factor.analyzePattern(pattern);
-  const Eigen::MatrixXd probes =
-      held_out ? Eigen::MatrixXd() : RademacherProbes(fit.num_coefficients(), auto_options.probes, auto_options.seed);
-  const Eigen::MatrixXd data_probes = held_out ? Eigen::MatrixXd() : Eigen::MatrixXd(fit.data_hessian * probes);
-  Eigen::SparseMatrix<double> matrix = pattern;
-
-  struct Point {
-    double lambda, criterion, rss, trace;
-    double joint_change = 0, marker_change = 0;
-    bool admissible = true;
-    Eigen::VectorXd step;  // GCV: H(lambda)^-1 g(lambda), the Gauss-Newton step is -step
-  };
-  std::vector<Point> points;
-  auto evaluate = [&](double lambda) {
-    const Eigen::VectorXd gradient = gradient_base + lambda * omega_c;
-    Point point{lambda, 0, 0, 0, 0, 0, true, Eigen::VectorXd()};
-    for (size_t f = 0; f < bases.size(); ++f) {
-      Eigen::Map<Eigen::VectorXd>(matrix.valuePtr(), matrix.nonZeros()) =
-          Eigen::Map<const Eigen::VectorXd>(bases[f].valuePtr(), bases[f].nonZeros()) +
-          lambda * Eigen::Map<const Eigen::VectorXd>(omega.valuePtr(), omega.nonZeros());
-      factor.factorize(matrix);
-      if (factor.info() != Eigen::Success) {
-        point.criterion = std::numeric_limits<double>::infinity();
-        break;
-      }
-      if (held_out) {
-        const LinearizedFit::Fold& fold = fit.folds[f];
-        const Eigen::VectorXd delta = -factor.solve(gradient - fold.gradient);
-        point.criterion += fold.squared_residual + 2 * fold.gradient.dot(delta) + delta.dot(fold.hessian * delta);
-      } else {
-        point.step = factor.solve(gradient);
-        point.rss = SquaredError(model, observations, fit.TrajectoryOf(fit.c - point.step, model.dof_names()),
-                                 fit.weights);
-        // The step's size in the joints (the basis is linear in the coefficients) and at the
-        // markers (its Gauss-Newton image, J_d step).
-        const Eigen::MatrixXd dq = fit.TrajectoryOf(point.step, model.dof_names()).Evaluate(observations.times, 0);
-        const int joints = static_cast<int>(dq.cols()) - 6;
-        if (joints > 0) point.joint_change = std::sqrt(dq.rightCols(joints).squaredNorm() / dq.rows() / joints);
-        point.marker_change = std::sqrt(std::max(point.step.dot(fit.data_hessian * point.step), 0.0) / n);
-        // Hutchinson: tr(H^-1 A) ~ mean over probes z of z^T H^-1 A z (H symmetric).
-        point.trace = (factor.solve(probes).cwiseProduct(data_probes)).sum() / auto_options.probes;
-        const double left = n - auto_options.trace_factor * point.trace;
-        point.criterion = left > 0 ? n * point.rss / (left * left) : std::numeric_limits<double>::infinity();
-        point.admissible = !(auto_options.max_joint_per_marker > 0) ||
-                           std::abs(lambda / options.prior.lambda - 1) < 1e-9 ||
-                           point.joint_change <= auto_options.max_joint_per_marker * point.marker_change;
-      }
-    }
-    VLOG(1) << "lambda " << lambda << ": criterion " << point.criterion;
-    points.push_back(std::move(point));
-  };
-  // The lowest criterion among the admissible weights (all, if none is).
-  auto best_point = [&]() -> const Point& {
-    const bool any = std::any_of(points.begin(), points.end(), [](const Point& p) { return p.admissible; });
-    return *std::min_element(points.begin(), points.end(), [&](const Point& a, const Point& b) {
-      const bool a_in = a.admissible || !any, b_in = b.admissible || !any;
-      if (a_in != b_in) return a_in;
-      return a.criterion < b.criterion;
-    });
-  };
-  auto best = [&]() { return best_point().lambda; };
-  const double step = 1.0 / auto_options.points_per_decade;  // decades
-  const double low = std::log10(auto_options.min_lambda), high = std::log10(auto_options.max_lambda);
-  auto inside = [&](double log_lambda) { return log_lambda > low - 1e-9 && log_lambda < high + 1e-9; };
-  auto find = [&](double log_lambda) -> const Point* {
-    for (const Point& point : points) {
-      if (std::abs(std::log10(point.lambda) - log_lambda) < 1e-6) return &point;
-    }
-    return nullptr;
-  };
+  LambdaCriterionModel criterion(model, observations, options, fit, auto_options);
+  LambdaSearch search(&criterion, auto_options);
   if (auto_options.full_grid) {
-    const int count = static_cast<int>(std::floor((high - low) / step + 1e-9)) + 1;
-    for (int i = 0; i < count; ++i) evaluate(std::pow(10.0, low + i * step));
+    search.FullGrid();
   } else {
-    // The criterion is unimodal in log lambda over the range that matters: walk from the fit's
-    // own lambda by `step` in the descending direction until it rises (or the range ends).
-    const double centre = std::clamp(std::log10(options.prior.lambda), low, high);
-    for (double x : {centre, centre - step, centre + step}) {
-      if (inside(x)) evaluate(std::pow(10.0, x));
-    }
-    for (;;) {
-      const double at = std::log10(best());
-      bool extended = false;
-      for (double x : {at - step, at + step}) {
-        if (inside(x) && find(x) == nullptr) {
-          evaluate(std::pow(10.0, x));
-          extended = true;
-        }
-      }
-      if (!extended) break;
-    }
+    search.Walk(options.prior.lambda);
   }
-  const double coarse = std::log10(best());
-  const Point* below = find(coarse - step);
-  const Point* above = find(coarse + step);
-  if (auto_options.refinement == LambdaRefinement::kParabola && below != nullptr && above != nullptr) {
-    // The vertex of the parabola through the minimum and its neighbours (in log lambda): within
-    // half a step of the minimum, since the middle value is the lowest. One evaluation where the
-    // midpoints take two; skipped when the vertex is the minimum itself.
-    const double f0 = best_point().criterion, fl = below->criterion, fh = above->criterion;
-    const double curvature = fl - 2 * f0 + fh;
-    if (std::isfinite(curvature) && curvature > 0) {
-      const double offset = 0.5 * step * (fl - fh) / curvature;
-      if (std::abs(offset) > 0.05 * step) evaluate(std::pow(10.0, coarse + offset));
-    }
-  } else {
-    // The midpoints (in log lambda) on either side of the minimum.
-    for (double side : {-0.5, 0.5}) {
-      if (inside(coarse + side * step)) evaluate(std::pow(10.0, coarse + side * step));
-    }
-  }
-  std::sort(points.begin(), points.end(), [](const Point& a, const Point& b) { return a.lambda < b.lambda; });
-  for (const Point& point : points) {
-    selection->lambdas.push_back(point.lambda);
-    selection->criterion.push_back(point.criterion);
-    selection->rss_m2.push_back(point.rss);
-    selection->effective_parameters.push_back(point.trace);
-    selection->joint_change_rad.push_back(point.joint_change);
-    selection->marker_change_m.push_back(point.marker_change);
-    selection->admissible.push_back(point.admissible);
-  }
-  selection->lambda = best();
-  if (!std::isfinite(best_point().criterion)) {
+  search.Refine(auto_options.refinement);
+  search.Sort();
+  RecordPoints(search.points(), selection);
+  const Point& best = search.Best();
+  selection->lambda = best.lambda;
+  if (!std::isfinite(best.criterion)) {
     *error = "no lambda of the grid gave a finite cross-validation criterion";
     return false;
   }
-  // The full-data step at the chosen weight: started from it, the exact solve needs a Ceres
-  // iteration or two instead of walking from the default's solution. GCV computed it at every
-  // weight; the held-out criteria factorised the reduced matrices only.
   const auto searched = Clock::now();
-  Eigen::VectorXd full_step = best_point().step;
-  if (full_step.size() == 0) {
-    const Eigen::SparseMatrix<double> full_base = aligned(fit.data_hessian + fit.fixed_hessian);
-    Eigen::Map<Eigen::VectorXd>(matrix.valuePtr(), matrix.nonZeros()) =
-        Eigen::Map<const Eigen::VectorXd>(full_base.valuePtr(), full_base.nonZeros()) +
-        selection->lambda * Eigen::Map<const Eigen::VectorXd>(omega.valuePtr(), omega.nonZeros());
-    factor.factorize(matrix);
-    if (factor.info() == Eigen::Success) full_step = factor.solve(gradient_base + selection->lambda * omega_c);
-  }
-  Eigen::MatrixXd solve_coefficients = trajectory.coefficients();
-  selection->predicted_cost = std::numeric_limits<double>::quiet_NaN();
-  if (full_step.size() == fit.num_coefficients()) {
-    const Eigen::VectorXd predicted = fit.c - full_step;
-    selection->predicted_cost = fit.Cost(predicted, selection->lambda);
-    solve_coefficients = fit.TrajectoryOf(predicted, model.dof_names()).coefficients();
-    const basis::LiftedBasis lifted(trajectory.basis());
-    const bool lift = options.basis.lift_complete_levels && !options.compute_jacobian && lifted.lifts();
-    if (lift) solve_coefficients = lifted.FromLifted(solve_coefficients);
-  }
+  // GCV computed the full-data step at every weight; the held-out criteria factorised the
+  // reduced matrices only.
+  Eigen::VectorXd full_step = best.step;
+  if (full_step.size() == 0) full_step = criterion.FullStep(selection->lambda);
+  Predict(options, fit, trajectory, model.dof_names(), full_step, selection);
   VLOG(1) << "lambda selection: linearise " << std::chrono::duration<double>(linearised - started).count()
-          << " s, " << points.size() << " weights " << std::chrono::duration<double>(searched - linearised).count()
-          << " s, prediction " << std::chrono::duration<double>(Clock::now() - searched).count() << " s";
-  selection->predicted_coefficients = std::move(solve_coefficients);
+          << " s, " << search.points().size() << " weights "
+          << std::chrono::duration<double>(searched - linearised).count() << " s, prediction "
+          << std::chrono::duration<double>(Clock::now() - searched).count() << " s";
   return true;
 }
 
