@@ -183,6 +183,107 @@ bool SynthOptions::IsValid(std::string* error) const {
          positive("swap_s", swap_s, 1e6);
 }
 
+namespace {
+
+// Per DOF: the amplitude of its signal x and the squashing of x into its range.
+void DofRanges(const kinematics::Model& model,
+               const SynthOptions& options,
+               std::vector<double>* amplitude,
+               std::vector<Squash>* squash) {
+  const int num_dofs = model.num_dofs();
+  amplitude->resize(num_dofs);
+  squash->resize(num_dofs);
+  for (int d = 0; d < 6; ++d) {
+    const bool yaw = d == 2, tilt = d < 2;
+    (*amplitude)[d] = yaw ? kYawAmplitude : tilt ? kTiltAmplitude : d == 5 ? kHeightSway : kSway;
+    const double room = yaw ? kYawLimit : tilt ? kTiltLimit : 1e9;  // translations: no squashing
+    (*squash)[d] = Squash{d == 5 ? kPelvisHeight : 0.0, room, room};
+  }
+  for (int d = 6; d < num_dofs; ++d) {
+    const kinematics::JointLimits& limits = model.dof_limits(d);
+    if (limits.has_position && limits.upper > limits.lower) {
+      const double range = limits.upper - limits.lower, margin = 0.02 * range;
+      const double centre = std::clamp(0.0, limits.lower + 0.1 * range, limits.upper - 0.1 * range);
+      (*squash)[d] = Squash{centre, centre - limits.lower - margin, limits.upper - margin - centre};
+      (*amplitude)[d] = options.amplitude * 0.5 * range;
+    } else if (limits.has_position) {  // empty range: fixed
+      (*squash)[d] = Squash{limits.lower, 1e-300, 1e-300};
+      (*amplitude)[d] = 0;
+    } else {
+      (*squash)[d] = Squash{0.0, 1.0, 1.0};
+      (*amplitude)[d] = options.amplitude;
+    }
+  }
+}
+
+// Fast movements on limb joints with room to move (any joint without limbs), drawn from
+// `random`; `description` receives them.
+std::vector<FastMovement> DrawFastMovements(const kinematics::Model& model,
+                                            const SynthOptions& options,
+                                            const std::vector<double>& amplitude,
+                                            const std::vector<Squash>& squash,
+                                            double duration,
+                                            Random* random,
+                                            Json* description) {
+  std::vector<int> candidates;
+  for (const kinematics::Limb& limb : kinematics::FindLimbs(model))
+    candidates.insert(candidates.end(), limb.dofs.begin(), limb.dofs.end());
+  if (candidates.empty()) {
+    for (int d = 6; d < model.num_dofs(); ++d) candidates.push_back(d);
+  }
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(
+      std::remove_if(candidates.begin(),
+                     candidates.end(),
+                     [&](int d) { return amplitude[d] == 0 && model.dof_limits(d).has_position; }),
+      candidates.end());
+  std::vector<FastMovement> fast;
+  *description = Json::array();
+  for (int k = 0; k < options.fast_movements && !candidates.empty(); ++k) {
+    const int dof = candidates[random->Index(static_cast<int>(candidates.size()))];
+    const double length = std::min(options.fast_duration_s, duration);
+    const double start = random->Uniform(0, duration - length);
+    const double height = squash[dof].room_up >= squash[dof].room_down ? kFastHeight : -kFastHeight;
+    fast.push_back(FastMovement{dof, start, length, height});
+    description->push_back({{"dof", model.dof_names()[dof]},
+                            {"start_s", start},
+                            {"duration_s", length},
+                            {"height", height}});
+  }
+  return fast;
+}
+
+// The random motion: each DOF's signal, its fast movements, squashed into its range; the base
+// translation walks back and forth at `velocity` besides.
+struct RandomMotion {
+  std::vector<Signal> signals;
+  double velocity[2];  // m/s
+  std::vector<double> amplitude;
+  std::vector<Squash> squash;
+  std::vector<FastMovement> fast;
+
+  // q and dq/dt of DOF d at time t.
+  void Evaluate(int d, double t, double* q, double* dq) const {
+    double s, ds;
+    signals[d].Evaluate(t, &s, &ds);
+    double x = amplitude[d] * s, dx = amplitude[d] * ds;
+    for (const FastMovement& movement : fast) {
+      if (movement.dof == d) movement.Evaluate(t, &x, &dx);
+    }
+    if (d == 3 || d == 4) {  // walk (back and forth, within +-kWalkTime * speed) + sway
+      *q = velocity[d - 3] * kWalkTime * std::sin(t / kWalkTime) + x;
+      *dq = velocity[d - 3] * std::cos(t / kWalkTime) + dx;
+    } else if (d == 5) {
+      *q = kPelvisHeight + x;
+      *dq = dx;
+    } else {
+      squash[d].Apply(x, dx, q, dq);
+    }
+  }
+};
+
+}  // namespace
+
 bool SynthesizeCapture(const kinematics::Model& model,
                        const SynthOptions& options,
                        SynthCapture* capture,
@@ -195,92 +296,28 @@ bool SynthesizeCapture(const kinematics::Model& model,
   capture->times.resize(frames);
   for (int f = 0; f < frames; ++f) capture->times[f] = f / options.rate_hz;
 
+  // The draws in a fixed order (signals, walk, fast movements): a seed gives one capture.
   Random random(options.seed, kMotion);
+  RandomMotion motion;
   const double base_bandwidth = std::min(options.bandwidth_hz, 0.5);
-  std::vector<Signal> signals(num_dofs);
+  motion.signals.resize(num_dofs);
   for (int d = 0; d < num_dofs; ++d)
-    signals[d].Draw(d < 6 ? base_bandwidth : options.bandwidth_hz, &random);
+    motion.signals[d].Draw(d < 6 ? base_bandwidth : options.bandwidth_hz, &random);
   const double walk_speed = random.Uniform(0, kMaxWalkSpeed);
   const double walk_direction = random.Uniform(0, 2 * kPi);
-  const double velocity[2] = {walk_speed * std::cos(walk_direction),
-                              walk_speed * std::sin(walk_direction)};
-
-  // Per DOF: amplitude of x and the squashing into the range.
-  std::vector<double> amplitude(num_dofs);
-  std::vector<Squash> squash(num_dofs);
-  for (int d = 0; d < 6; ++d) {
-    const bool yaw = d == 2, tilt = d < 2;
-    amplitude[d] = yaw ? kYawAmplitude : tilt ? kTiltAmplitude : d == 5 ? kHeightSway : kSway;
-    const double room = yaw ? kYawLimit : tilt ? kTiltLimit : 1e9;  // translations: no squashing
-    squash[d] = Squash{d == 5 ? kPelvisHeight : 0.0, room, room};
-  }
-  for (int d = 6; d < num_dofs; ++d) {
-    const kinematics::JointLimits& limits = model.dof_limits(d);
-    if (limits.has_position && limits.upper > limits.lower) {
-      const double range = limits.upper - limits.lower, margin = 0.02 * range;
-      const double centre = std::clamp(0.0, limits.lower + 0.1 * range, limits.upper - 0.1 * range);
-      squash[d] = Squash{centre, centre - limits.lower - margin, limits.upper - margin - centre};
-      amplitude[d] = options.amplitude * 0.5 * range;
-    } else if (limits.has_position) {  // empty range: fixed
-      squash[d] = Squash{limits.lower, 1e-300, 1e-300};
-      amplitude[d] = 0;
-    } else {
-      squash[d] = Squash{0.0, 1.0, 1.0};
-      amplitude[d] = options.amplitude;
-    }
-  }
-
-  // Fast movements on limb joints with room to move.
-  std::vector<int> candidates;
-  for (const kinematics::Limb& limb : kinematics::FindLimbs(model))
-    candidates.insert(candidates.end(), limb.dofs.begin(), limb.dofs.end());
-  if (candidates.empty()) {
-    for (int d = 6; d < num_dofs; ++d) candidates.push_back(d);
-  }
-  std::sort(candidates.begin(), candidates.end());
-  candidates.erase(
-      std::remove_if(candidates.begin(),
-                     candidates.end(),
-                     [&](int d) { return amplitude[d] == 0 && model.dof_limits(d).has_position; }),
-      candidates.end());
-  std::vector<FastMovement> fast;
-  Json fast_json = Json::array();
+  motion.velocity[0] = walk_speed * std::cos(walk_direction);
+  motion.velocity[1] = walk_speed * std::sin(walk_direction);
+  DofRanges(model, options, &motion.amplitude, &motion.squash);
+  Json fast_json;
   const double duration = (frames - 1) / options.rate_hz;
-  for (int k = 0; k < options.fast_movements && !candidates.empty(); ++k) {
-    const int dof = candidates[random.Index(static_cast<int>(candidates.size()))];
-    const double length = std::min(options.fast_duration_s, duration);
-    const double start = random.Uniform(0, duration - length);
-    const double height = squash[dof].room_up >= squash[dof].room_down ? kFastHeight : -kFastHeight;
-    fast.push_back(FastMovement{dof, start, length, height});
-    fast_json.push_back({{"dof", model.dof_names()[dof]},
-                         {"start_s", start},
-                         {"duration_s", length},
-                         {"height", height}});
-  }
+  motion.fast =
+      DrawFastMovements(model, options, motion.amplitude, motion.squash, duration, &random, &fast_json);
 
   capture->truth.resize(frames, num_dofs);
   capture->truth_velocity.resize(frames, num_dofs);
   for (int f = 0; f < frames; ++f) {
-    const double t = capture->times[f];
     for (int d = 0; d < num_dofs; ++d) {
-      double s, ds;
-      signals[d].Evaluate(t, &s, &ds);
-      double x = amplitude[d] * s, dx = amplitude[d] * ds;
-      for (const FastMovement& movement : fast) {
-        if (movement.dof == d) movement.Evaluate(t, &x, &dx);
-      }
-      double q, dq;
-      if (d == 3 || d == 4) {  // walk (back and forth, within +-kWalkTime * speed) + sway
-        q = velocity[d - 3] * kWalkTime * std::sin(t / kWalkTime) + x;
-        dq = velocity[d - 3] * std::cos(t / kWalkTime) + dx;
-      } else if (d == 5) {
-        q = kPelvisHeight + x;
-        dq = dx;
-      } else {
-        squash[d].Apply(x, dx, &q, &dq);
-      }
-      capture->truth(f, d) = q;
-      capture->truth_velocity(f, d) = dq;
+      motion.Evaluate(d, capture->times[f], &capture->truth(f, d), &capture->truth_velocity(f, d));
     }
   }
 
@@ -292,7 +329,7 @@ bool SynthesizeCapture(const kinematics::Model& model,
   MarkersFromTruth(model, capture);
   Json description = BaseDescription(model, options, *capture);
   description["truth"] = "random";
-  description["walk_initial_velocity_m_s"] = {velocity[0], velocity[1]};
+  description["walk_initial_velocity_m_s"] = {motion.velocity[0], motion.velocity[1]};
   description["fast_movements"] = std::move(fast_json);
   internal::CorruptCapture(model, options, capture, &description);
   capture->description_json = description.dump(2);
