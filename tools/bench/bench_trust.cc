@@ -15,27 +15,21 @@
 // Not run by ctest (minutes of fits); the tests in tests/core assert the targets on fewer seeds.
 
 #include <gflags/gflags.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "core/analysis/auto_lambda.h"
-#include "kinematics/limbs.h"
-#include "core/fit/fit.h"
-#include "core/io/marker_matching.h"
-#include "core/fit/model_files.h"
-#include "core/synth/synth.h"
 #include "core/analysis/uncertainty.h"
-#include "kinematics/forward_kinematics.h"
-#include "kinematics/urdf_loader.h"
-#include "residuals/joint_soft_limit.h"
+#include "core/fit/fit.h"
+#include "core/synth/synth.h"
+#include "kinematics/limbs.h"
+#include "tools/bench/bench_trust_support.h"
 
 DEFINE_string(mode, "lambda", "lambda | uncertainty");
 DEFINE_string(seeds, "3,5,7,8,11,21", "Synthetic clip seeds, comma-separated.");
@@ -59,99 +53,16 @@ DEFINE_string(weights, "fit",
 namespace wavefit {
 namespace {
 
-std::vector<double> Numbers(const std::string& text) {
-  std::vector<double> out;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) out.push_back(std::stod(item));
-  return out;
-}
-
-[[noreturn]] void Die(const std::string& message) {
-  std::fprintf(stderr, "bench_trust: %s\n", message.c_str());
-  std::exit(1);
-}
-
-bool ParseDataWeights(const std::string& text, core::DataWeights* weights) {
-  if (text == "fit") *weights = core::DataWeights::kFit;
-  else if (text == "scale") *weights = core::DataWeights::kLossScale;
-  else if (text == "raw") *weights = core::DataWeights::kRawLoss;
-  else return false;
-  return true;
-}
-
-kinematics::Model Performer() {
-  kinematics::Model model;
-  std::string error;
-  const std::string root = WAVEFIT_SOURCE_DIR;
-  if (!kinematics::LoadUrdf(root + "/configs/models/performer.urdf", &model, &error) ||
-      !core::LoadMarkerSet(root + "/configs/markersets/performer_cmu41.csv", &model, &error)) {
-    Die(error);
-  }
-  return model;
-}
-
-core::Observations ObservationsOf(const kinematics::Model& model, const io::MarkerData& data) {
-  std::vector<std::string> names;
-  for (const auto& marker : model.markers()) names.push_back(marker.name);
-  io::MarkerMatch match;
-  core::Observations observations;
-  std::string error;
-  if (!io::MatchMarkers(data, names, {}, &match, &error) ||
-      !core::MakeObservations(model, data, match, &observations, &error)) {
-    Die(error);
-  }
-  return observations;
-}
-
-core::FitOptions DefaultOptions() {
-  core::FitOptions options;
-  options.terms = {std::make_shared<residuals::JointSoftLimitTerm>(residuals::JointSoftLimitOptions{})};
-  return options;
-}
-
-double JointRmsDeg(const core::Trajectory& trajectory, const core::SynthCapture& capture) {
-  const Eigen::MatrixXd q = trajectory.Evaluate(capture.times, 0);
-  const Eigen::MatrixXd error = (q - capture.truth).rightCols(q.cols() - 6);
-  return std::sqrt(error.squaredNorm() / error.size()) * 180 / M_PI;
-}
-
-// The noise-free marker positions of the truth, per frame (all markers, occluded ones too).
-std::vector<std::vector<Eigen::Vector3d>> TrueMarkers(const kinematics::Model& model,
-                                                      const core::SynthCapture& capture) {
-  std::vector<std::vector<Eigen::Vector3d>> markers(capture.times.size());
-  for (size_t k = 0; k < markers.size(); ++k) {
-    kinematics::MarkerPositions(model, capture.truth.row(static_cast<Eigen::Index>(k)).transpose(), &markers[k]);
-  }
-  return markers;
-}
-
-// RMS distance of the trajectory's model markers from the noise-free true ones, over every
-// frame and marker, mm: the best any criterion computed from the markers could aim at.
-double MarkerTruthRmsMm(const kinematics::Model& model,
-                        const core::Trajectory& trajectory,
-                        const core::SynthCapture& capture,
-                        const std::vector<std::vector<Eigen::Vector3d>>& truth) {
-  const Eigen::MatrixXd q = trajectory.Evaluate(capture.times, 0);
-  std::vector<Eigen::Vector3d> p_WM;
-  double sum = 0;
-  int count = 0;
-  for (int k = 0; k < q.rows(); ++k) {
-    kinematics::MarkerPositions(model, q.row(k).transpose(), &p_WM);
-    for (size_t m = 0; m < p_WM.size(); ++m) {
-      sum += (p_WM[m] - truth[k][m]).squaredNorm();
-      ++count;
-    }
-  }
-  return std::sqrt(sum / std::max(count, 1)) * 1e3;
-}
-
-// CPU seconds of the process: the machine is shared, so wall time says little about cost.
-double CpuSeconds() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
+using bench::CpuSeconds;
+using bench::DefaultOptions;
+using bench::Die;
+using bench::JointRmsDeg;
+using bench::MarkerTruthRmsMm;
+using bench::Numbers;
+using bench::ObservationsOf;
+using bench::ParseDataWeights;
+using bench::Performer;
+using bench::TrueMarkers;
 
 struct Variant {
   std::string name;
@@ -214,17 +125,159 @@ std::vector<Variant> ParseVariants(const std::string& text) {
   return variants;
 }
 
-void LambdaMode(const kinematics::Model& model) {
-  const std::vector<double> grid = {3.16e-13, 1e-12, 3.16e-12, 1e-11, 3.16e-11, 1e-10};
-  const std::vector<Variant> variants = ParseVariants(FLAGS_variants);
-  const std::vector<double> noises = Numbers(FLAGS_noises);
-  std::vector<int> seeds_met(variants.size(), 0);
-  std::vector<double> worst_cost(variants.size(), 0), sum_cost(variants.size(), 0);
+// The lambda mode's clip: 2 s at 60 Hz, `noise` mm, occlusion gaps at 0.5 per marker-second.
+core::SynthCapture LambdaClip(const kinematics::Model& model, uint32_t seed, double noise) {
+  core::SynthOptions synth;
+  synth.duration_s = 2;
+  synth.noise_mm = noise;
+  synth.occlusion_rate = 0.5;
+  synth.seed = seed;
+  core::SynthCapture capture;
+  std::string error;
+  if (!core::SynthesizeCapture(model, synth, &capture, &error)) Die(error);
+  return capture;
+}
+
+const std::vector<double> kLambdaGrid = {3.16e-13, 1e-12, 3.16e-12, 1e-11, 3.16e-11, 1e-10};
+
+// The fixed-lambda fits of one clip: the grid's best joint RMS, the marker oracle (the grid's
+// lambda whose fit is closest to the noise-free true markers) and the default fit.
+struct GridFits {
+  double best = INFINITY, best_lambda = 0, at_default = INFINITY;
+  double oracle_mm = INFINITY, oracle_rms = 0, oracle_lambda = 0;
+  core::FitResult default_fit;
+  double default_cpu = 0;
+};
+
+GridFits FitGrid(const kinematics::Model& model,
+                 const core::Observations& observations,
+                 const core::FitOptions& options,
+                 const core::SynthCapture& capture,
+                 uint32_t seed,
+                 double noise) {
+  const std::vector<std::vector<Eigen::Vector3d>> true_markers = TrueMarkers(model, capture);
+  GridFits fits;
+  std::string error;
+  for (double lambda : kLambdaGrid) {
+    core::FitOptions fixed = options;
+    fixed.prior.lambda = lambda;
+    core::FitResult fit;
+    const double cpu_start = CpuSeconds();
+    if (!core::FitTrajectory(model, observations, fixed, &fit, &error)) Die(error);
+    if (lambda == options.prior.lambda) fits.default_cpu = CpuSeconds() - cpu_start;
+    const double rms = JointRmsDeg(*fit.trajectory, capture);
+    const double marker_mm = MarkerTruthRmsMm(model, *fit.trajectory, capture, true_markers);
+    std::fprintf(stderr, "fixed %u %.1f %.3g %.5f markers %.5f mm\n", seed, noise, lambda, rms, marker_mm);
+    if (marker_mm < fits.oracle_mm) {
+      fits.oracle_mm = marker_mm;
+      fits.oracle_rms = rms;
+      fits.oracle_lambda = lambda;
+    }
+    if (rms < fits.best) {
+      fits.best = rms;
+      fits.best_lambda = lambda;
+    }
+    if (lambda == options.prior.lambda) {
+      fits.at_default = rms;
+      fits.default_fit = fit;
+    }
+  }
+  return fits;
+}
+
+// Counts over the clips (and per seed: `near`, `better`) of the oracle and each variant.
+struct LambdaTally {
+  explicit LambdaTally(size_t variants)
+      : seeds_met(variants, 0), worst_cost(variants, 0), sum_cost(variants, 0), variant_at_oracle(variants, 0) {}
+  std::vector<int> seeds_met;
+  std::vector<double> worst_cost, sum_cost;
   int cases = 0;
-  // The marker oracle: the grid's lambda whose fit is closest to the noise-free true markers.
   int oracle_seeds_met = 0, oracle_is_best = 0;
   std::vector<double> oracle_ratios;
-  std::vector<int> variant_at_oracle(variants.size(), 0);
+  std::vector<int> variant_at_oracle;
+  std::vector<int> near, better;  // this seed's clips, per variant
+  int oracle_near = 0, oracle_better = 0;
+};
+
+// Each variant's --lambda=auto on the default fit: its table cells, tallies and criterion points.
+void RunVariants(const kinematics::Model& model,
+                 const core::Observations& observations,
+                 const core::FitOptions& options,
+                 const core::SynthCapture& capture,
+                 const GridFits& fits,
+                 const std::vector<Variant>& variants,
+                 uint32_t seed,
+                 double noise,
+                 LambdaTally* tally) {
+  std::string error;
+  for (size_t i = 0; i < variants.size(); ++i) {
+    core::FitResult automatic = fits.default_fit;
+    core::AutoLambdaResult selection;
+    const double cpu_start = CpuSeconds();
+    if (!core::ApplyAutoLambda(model, observations, options, core::WindowOptions{}, variants[i].options,
+                               &automatic, &selection, &error)) {
+      Die(error);
+    }
+    const double rms = JointRmsDeg(*automatic.trajectory, capture);
+    const double cost = 1 + (CpuSeconds() - cpu_start) / fits.default_cpu;
+    tally->worst_cost[i] = std::max(tally->worst_cost[i], cost);
+    tally->sum_cost[i] += cost;
+    if (rms <= 1.1 * fits.best) ++tally->near[i];
+    if (rms < fits.at_default) ++tally->better[i];
+    std::printf(" %.2g | %.3f | %.2f |", selection.windows[0].lambda, rms, cost);
+    // The grid point nearest the pick (within a quarter decade) is the oracle's.
+    if (std::abs(std::log10(selection.windows[0].lambda / fits.oracle_lambda)) < 0.25) ++tally->variant_at_oracle[i];
+    const core::LambdaSelection& w = selection.windows[0];
+    for (size_t p = 0; p < w.lambdas.size(); ++p) {
+      std::fprintf(stderr, "point %u %.1f %s %.3g V %.6g trace %.1f dq %.4f dm %.4f rss %.6g n %d\n", seed,
+                   noise, variants[i].name.c_str(), w.lambdas[p], w.criterion[p], w.effective_parameters[p],
+                   w.joint_change_rad[p] * 180 / M_PI, w.marker_change_m[p] * 1e3, w.rss_m2[p],
+                   3 * static_cast<int>(observations.list.size()));
+    }
+  }
+}
+
+// Whether the oracle and each variant met the targets at this seed.
+void TallySeed(uint32_t seed, size_t levels, const std::vector<Variant>& variants, LambdaTally* tally) {
+  const bool oracle_met = tally->oracle_near == static_cast<int>(levels) && tally->oracle_better >= 2;
+  tally->oracle_seeds_met += oracle_met ? 1 : 0;
+  std::fprintf(stderr,
+               "seed %u marker oracle: within 10 %% of the best at %d of %zu levels, "
+               "better than the default at %d%s\n",
+               seed, tally->oracle_near, levels, tally->oracle_better, oracle_met ? " (met)" : "");
+  for (size_t i = 0; i < variants.size(); ++i) {
+    const bool met = tally->near[i] == static_cast<int>(levels) && tally->better[i] >= 2;
+    tally->seeds_met[i] += met ? 1 : 0;
+    std::fprintf(stderr, "seed %u %s: within 10 %% of the best at %d of %zu levels, better than the default at %d%s\n",
+                 seed, variants[i].name.c_str(), tally->near[i], levels, tally->better[i], met ? " (met)" : "");
+  }
+}
+
+void PrintLambdaSummary(LambdaTally* tally, const std::vector<Variant>& variants, size_t num_seeds) {
+  std::vector<double>& ratios = tally->oracle_ratios;
+  const int cases = tally->cases;
+  std::sort(ratios.begin(), ratios.end());
+  const int within = static_cast<int>(std::count_if(ratios.begin(), ratios.end(), [](double r) { return r <= 1.1; }));
+  std::printf("\n| marker oracle | seeds meeting both targets | clips within 10 %% | its λ the best | "
+              "joint RMS / best: median | 90th percentile | worst |\n|---|---|---|---|---|---|---|\n");
+  std::printf("| | %d of %zu | %d of %d | %d of %d | %.3f | %.3f | %.3f |\n", tally->oracle_seeds_met, num_seeds,
+              within, cases, tally->oracle_is_best, cases, ratios[ratios.size() / 2],
+              ratios[std::min(ratios.size() - 1, ratios.size() * 9 / 10)], ratios.back());
+  std::printf("\n| variant | picks at the oracle's λ (±¼ decade) |\n|---|---|\n");
+  for (size_t i = 0; i < variants.size(); ++i) {
+    std::printf("| %s | %d of %d |\n", variants[i].name.c_str(), tally->variant_at_oracle[i], cases);
+  }
+  std::printf("\n| variant | seeds meeting both targets | mean cost × | worst cost × |\n|---|---|---|---|\n");
+  for (size_t i = 0; i < variants.size(); ++i) {
+    std::printf("| %s | %d of %zu | %.2f | %.2f |\n", variants[i].name.c_str(), tally->seeds_met[i], num_seeds,
+                tally->sum_cost[i] / cases, tally->worst_cost[i]);
+  }
+}
+
+void LambdaMode(const kinematics::Model& model) {
+  const std::vector<Variant> variants = ParseVariants(FLAGS_variants);
+  const std::vector<double> noises = Numbers(FLAGS_noises);
+  LambdaTally tally(variants.size());
   std::printf("| seed | noise mm | default ° | best fixed ° (λ) | marker oracle ° (λ, mm) |");
   for (const Variant& v : variants) std::printf(" %s λ | ° | cost × |", v.name.c_str());
   std::printf("\n|---|---|---|---|---|");
@@ -232,114 +285,28 @@ void LambdaMode(const kinematics::Model& model) {
   std::printf("\n");
   for (double seed_value : Numbers(FLAGS_seeds)) {
     const uint32_t seed = static_cast<uint32_t>(seed_value);
-    std::vector<int> near(variants.size(), 0), better(variants.size(), 0);
-    int oracle_near = 0, oracle_better = 0;
+    tally.near.assign(variants.size(), 0);
+    tally.better.assign(variants.size(), 0);
+    tally.oracle_near = tally.oracle_better = 0;
     for (double noise : noises) {
-      core::SynthOptions synth;
-      synth.duration_s = 2;
-      synth.noise_mm = noise;
-      synth.occlusion_rate = 0.5;
-      synth.seed = seed;
-      core::SynthCapture capture;
-      std::string error;
-      if (!core::SynthesizeCapture(model, synth, &capture, &error)) Die(error);
+      const core::SynthCapture capture = LambdaClip(model, seed, noise);
       const core::Observations observations = ObservationsOf(model, capture.markers);
       const core::FitOptions options = DefaultOptions();
-      const std::vector<std::vector<Eigen::Vector3d>> true_markers = TrueMarkers(model, capture);
-      double best = INFINITY, best_lambda = 0, at_default = INFINITY;
-      double oracle_mm = INFINITY, oracle_rms = 0, oracle_lambda = 0;
-      core::FitResult default_fit;
-      double default_cpu = 0;
-      for (double lambda : grid) {
-        core::FitOptions fixed = options;
-        fixed.prior.lambda = lambda;
-        core::FitResult fit;
-        const double cpu_start = CpuSeconds();
-        if (!core::FitTrajectory(model, observations, fixed, &fit, &error)) Die(error);
-        if (lambda == options.prior.lambda) default_cpu = CpuSeconds() - cpu_start;
-        const double rms = JointRmsDeg(*fit.trajectory, capture);
-        const double marker_mm = MarkerTruthRmsMm(model, *fit.trajectory, capture, true_markers);
-        std::fprintf(stderr, "fixed %u %.1f %.3g %.5f markers %.5f mm\n", seed, noise, lambda, rms, marker_mm);
-        if (marker_mm < oracle_mm) {
-          oracle_mm = marker_mm;
-          oracle_rms = rms;
-          oracle_lambda = lambda;
-        }
-        if (rms < best) {
-          best = rms;
-          best_lambda = lambda;
-        }
-        if (lambda == options.prior.lambda) {
-          at_default = rms;
-          default_fit = fit;
-        }
-      }
-      std::printf("| %u | %.1f | %.3f | %.3f (%.2g) | %.3f (%.2g, %.3f) |", seed, noise, at_default, best, best_lambda,
-                  oracle_rms, oracle_lambda, oracle_mm);
-      if (oracle_rms <= 1.1 * best) ++oracle_near;
-      if (oracle_rms < at_default) ++oracle_better;
-      if (oracle_lambda == best_lambda) ++oracle_is_best;
-      oracle_ratios.push_back(oracle_rms / best);
-      for (size_t i = 0; i < variants.size(); ++i) {
-        core::FitResult automatic = default_fit;
-        core::AutoLambdaResult selection;
-        const double cpu_start = CpuSeconds();
-        if (!core::ApplyAutoLambda(model, observations, options, core::WindowOptions{}, variants[i].options,
-                                   &automatic, &selection, &error)) {
-          Die(error);
-        }
-        const double rms = JointRmsDeg(*automatic.trajectory, capture);
-        const double cost = 1 + (CpuSeconds() - cpu_start) / default_cpu;
-        worst_cost[i] = std::max(worst_cost[i], cost);
-        sum_cost[i] += cost;
-        if (rms <= 1.1 * best) ++near[i];
-        if (rms < at_default) ++better[i];
-        std::printf(" %.2g | %.3f | %.2f |", selection.windows[0].lambda, rms, cost);
-        // The grid point nearest the pick (within a quarter decade) is the oracle's.
-        if (std::abs(std::log10(selection.windows[0].lambda / oracle_lambda)) < 0.25) ++variant_at_oracle[i];
-        const core::LambdaSelection& w = selection.windows[0];
-        for (size_t p = 0; p < w.lambdas.size(); ++p) {
-          std::fprintf(stderr, "point %u %.1f %s %.3g V %.6g trace %.1f dq %.4f dm %.4f rss %.6g n %d\n", seed,
-                       noise, variants[i].name.c_str(), w.lambdas[p], w.criterion[p], w.effective_parameters[p],
-                       w.joint_change_rad[p] * 180 / M_PI, w.marker_change_m[p] * 1e3, w.rss_m2[p],
-                       3 * static_cast<int>(observations.list.size()));
-        }
-      }
-      ++cases;
+      const GridFits fits = FitGrid(model, observations, options, capture, seed, noise);
+      std::printf("| %u | %.1f | %.3f | %.3f (%.2g) | %.3f (%.2g, %.3f) |", seed, noise, fits.at_default, fits.best,
+                  fits.best_lambda, fits.oracle_rms, fits.oracle_lambda, fits.oracle_mm);
+      if (fits.oracle_rms <= 1.1 * fits.best) ++tally.oracle_near;
+      if (fits.oracle_rms < fits.at_default) ++tally.oracle_better;
+      if (fits.oracle_lambda == fits.best_lambda) ++tally.oracle_is_best;
+      tally.oracle_ratios.push_back(fits.oracle_rms / fits.best);
+      RunVariants(model, observations, options, capture, fits, variants, seed, noise, &tally);
+      ++tally.cases;
       std::printf("\n");
       std::fflush(stdout);
     }
-    const bool oracle_met = oracle_near == static_cast<int>(noises.size()) && oracle_better >= 2;
-    oracle_seeds_met += oracle_met ? 1 : 0;
-    std::fprintf(stderr,
-                 "seed %u marker oracle: within 10 %% of the best at %d of %zu levels, "
-                 "better than the default at %d%s\n",
-                 seed, oracle_near, noises.size(), oracle_better, oracle_met ? " (met)" : "");
-    for (size_t i = 0; i < variants.size(); ++i) {
-      const bool met = near[i] == static_cast<int>(noises.size()) && better[i] >= 2;
-      seeds_met[i] += met ? 1 : 0;
-      std::fprintf(stderr, "seed %u %s: within 10 %% of the best at %d of %zu levels, better than the default at %d%s\n",
-                   seed, variants[i].name.c_str(), near[i], noises.size(), better[i], met ? " (met)" : "");
-    }
+    TallySeed(seed, noises.size(), variants, &tally);
   }
-  const size_t num_seeds = Numbers(FLAGS_seeds).size();
-  std::sort(oracle_ratios.begin(), oracle_ratios.end());
-  const int within = static_cast<int>(
-      std::count_if(oracle_ratios.begin(), oracle_ratios.end(), [](double r) { return r <= 1.1; }));
-  std::printf("\n| marker oracle | seeds meeting both targets | clips within 10 %% | its λ the best | "
-              "joint RMS / best: median | 90th percentile | worst |\n|---|---|---|---|---|---|---|\n");
-  std::printf("| | %d of %zu | %d of %d | %d of %d | %.3f | %.3f | %.3f |\n", oracle_seeds_met, num_seeds, within,
-              cases, oracle_is_best, cases, oracle_ratios[oracle_ratios.size() / 2],
-              oracle_ratios[std::min(oracle_ratios.size() - 1, oracle_ratios.size() * 9 / 10)], oracle_ratios.back());
-  std::printf("\n| variant | picks at the oracle's λ (±¼ decade) |\n|---|---|\n");
-  for (size_t i = 0; i < variants.size(); ++i) {
-    std::printf("| %s | %d of %d |\n", variants[i].name.c_str(), variant_at_oracle[i], cases);
-  }
-  std::printf("\n| variant | seeds meeting both targets | mean cost × | worst cost × |\n|---|---|---|---|\n");
-  for (size_t i = 0; i < variants.size(); ++i) {
-    std::printf("| %s | %d of %zu | %.2f | %.2f |\n", variants[i].name.c_str(), seeds_met[i], num_seeds,
-                sum_cost[i] / cases, worst_cost[i]);
-  }
+  PrintLambdaSummary(&tally, variants, Numbers(FLAGS_seeds).size());
 }
 
 // Raw curves for choosing a criterion: per clip, the truth error of the fixed-lambda fits, of
@@ -348,23 +315,16 @@ void LambdaMode(const kinematics::Model& model) {
 // "fixed seed noise lambda rms", "resolved seed noise lambda rms", "criterion seed noise name
 // lambda value".
 void CurvesMode(const kinematics::Model& model) {
-  const std::vector<double> grid = {3.16e-13, 1e-12, 3.16e-12, 1e-11, 3.16e-11, 1e-10};
   const std::vector<Variant> variants = ParseVariants(FLAGS_variants);
   for (double seed_value : Numbers(FLAGS_seeds)) {
     const uint32_t seed = static_cast<uint32_t>(seed_value);
     for (double noise : Numbers(FLAGS_noises)) {
-      core::SynthOptions synth;
-      synth.duration_s = 2;
-      synth.noise_mm = noise;
-      synth.occlusion_rate = 0.5;
-      synth.seed = seed;
-      core::SynthCapture capture;
+      const core::SynthCapture capture = LambdaClip(model, seed, noise);
       std::string error;
-      if (!core::SynthesizeCapture(model, synth, &capture, &error)) Die(error);
       const core::Observations observations = ObservationsOf(model, capture.markers);
       const core::FitOptions options = DefaultOptions();
       core::FitResult default_fit;
-      for (double lambda : grid) {
+      for (double lambda : kLambdaGrid) {
         core::FitOptions fixed = options;
         fixed.prior.lambda = lambda;
         core::FitResult fit;
