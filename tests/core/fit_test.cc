@@ -1,5 +1,4 @@
 #include "core/fit/fit.h"
-#include "core/fit/fit_errors.h"
 
 #include <gtest/gtest.h>
 
@@ -8,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/fit/adaptive_fit.h"
+#include "core/fit/fit_errors.h"
 #include "core/fit/model_files.h"
 #include "core/io/c3d_reader.h"
 #include "core/io/marker_data.h"
