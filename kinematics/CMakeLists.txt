@@ -3,7 +3,5 @@
 file(GLOB WAVEFIT_KINEMATICS_SOURCES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/*.h
   ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/internal/*.h)
-if(WAVEFIT_KINEMATICS_SOURCES)
-  wavefit_add_library(kinematics SOURCES ${WAVEFIT_KINEMATICS_SOURCES} DEPS Eigen3::Eigen)
-  target_link_libraries(wavefit_kinematics PRIVATE urdfdom::urdfdom_model)
-endif()
+wavefit_add_library(kinematics SOURCES ${WAVEFIT_KINEMATICS_SOURCES} DEPS Eigen3::Eigen)
+target_link_libraries(wavefit_kinematics PRIVATE urdfdom::urdfdom_model)

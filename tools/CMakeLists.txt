@@ -19,16 +19,10 @@ set_target_properties(wavefit PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTA
 install(TARGETS wavefit RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(WAVEFIT_BUILD_BENCHMARKS)
-  file(GLOB WAVEFIT_BENCH_DIRS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-  if(WAVEFIT_BENCH_DIRS)
-    add_subdirectory(bench)
-  endif()
+  add_subdirectory(bench)
 endif()
 if(WAVEFIT_BUILD_FUZZERS)
-  file(GLOB WAVEFIT_FUZZ_DIRS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
-  if(WAVEFIT_FUZZ_DIRS)
-    add_subdirectory(fuzz)
-  endif()
+  add_subdirectory(fuzz)
 endif()
 
 # The page of `wavefit view` (three.js, bundled at build time).

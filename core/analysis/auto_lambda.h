@@ -11,15 +11,11 @@
 // solution, c(lambda) = c - H(lambda)^-1 g(lambda) (one sparse LDL^T factorisation), RSS from
 // forward kinematics at c(lambda), and tr A by Hutchinson's estimator with the same seeded
 // Rademacher probes at every lambda (so the curve is smooth in lambda). The fit at the chosen
-// lambda is that Gauss-Newton step (final_iterations = 0, its cost evaluated exactly): on ten
-// seeded clips at three noise levels a Ceres iteration after it changed the joint RMS by at
-// most 1 % in 27 of 30 cases (4.7 % at worst, on a clip whose joints the markers leave
-// ambiguous) and cost a third to a half of a fit. The walk's minimum is refined by the vertex
-// of a parabola (one factorisation instead of two midpoints). GCV is the default (LambdaCriterion): on synthetic clips (tools/bench/bench_trust.cc,
-// six seeds at three noise levels) it chose as well as ten-fold cross-validation over held-out
-// single samples, and better than held-out spans (which over-smooth the joints where the data
-// are dense: their error is gap filling), at the cost of one factorisation per lambda and
-// without the folds' uncompressed linearisation.
+// lambda is that Gauss-Newton step (final_iterations = 0, its cost evaluated exactly), since a
+// further Ceres iteration barely moves it. The walk's minimum is refined by the vertex of a
+// parabola (one factorisation instead of two midpoints). GCV is the default (LambdaCriterion):
+// it needs one factorisation per lambda and no folds. How well each choice does, measured by
+// tools/bench/bench_trust.cc: tools/bench/README.md, "Can I trust this fit?".
 
 #include <cstdint>
 #include <string>
@@ -63,21 +59,17 @@ struct AutoLambdaOptions {
   LambdaCriterion criterion = LambdaCriterion::kGcv;
   /// Held-out criteria: the spans (samples) are dealt to `folds` folds and the first
   /// `evaluated_folds` are held out in turn (each then hides 1/folds of the data, so the reduced
-  /// fits stay close to the full one at the cost of evaluated_folds factorisations per lambda;
-  /// three instead of one chose the same weights within a half-decade on synthetic clips).
+  /// fits stay close to the full one at the cost of evaluated_folds factorisations per lambda).
   int folds = 10;
   int evaluated_folds = 1;
   double span_s = 0.2;  ///< kHeldOutSpans, s
   /// Range of the search, log-spaced at points_per_decade: from the fit's own lambda the search
   /// steps towards lower criterion until it rises, then evaluates the two midpoints around the
-  /// minimum (full_grid: every point of the range instead of the walk).
-  /// Below 3.16e-13 GCV's picks were never better on the synthetic clips and were up to 37 %
-  /// worse in joint error (the grid of the truth fits starts there too).
+  /// minimum (full_grid: every point of the range instead of the walk). Lower weights never
+  /// chose better on the bench's clips.
   double min_lambda = 3.16e-13;
-  /// The default weight: on synthetic clips (six seeds, three noise levels) the held-out span
-  /// criterion's picks above it were worse than the default in eight of nine cases (by up to
-  /// 31 % in joint error); GCV searched up to 1e-10 met the targets on the same seeds as below
-  /// it. So the search only lowers the smoothing unless asked.
+  /// The default weight: picks above it were rarely better, so the search only lowers the
+  /// smoothing unless asked.
   double max_lambda = 1e-11;
   int points_per_decade = 2;
   bool full_grid = false;
@@ -88,18 +80,13 @@ struct AutoLambdaOptions {
   /// GCV: a weight whose Gauss-Newton step moves the joints by more than this per marker
   /// coordinate moved (RMS rad / RMS m) is not chosen (the fit's own always may be): such a step
   /// goes along directions the markers barely see, where a lower criterion at the markers says
-  /// little about the joints. 3 degrees per millimetre: on 20 seeded clips at three noise levels
-  /// the steps to the picks 1.8-2.1x worse than the fixed default moved 3-8 degrees per
-  /// millimetre, almost all others 0.3-2 (two steps of 3.4 and 5.1 that helped are lost too).
-  /// 0: off.
+  /// little about the joints. 3 degrees per millimetre separates the bench's bad picks from the
+  /// others (tools/bench/README.md). 0: off.
   double max_joint_per_marker = 3.0 * (3.14159265358979323846 / 180.0) / 1e-3;
   int probes = 16;             ///< Hutchinson probes of tr A.
-  /// The weights of the linearisation's data part (core/analysis/linearized_fit.h). The fit's own
-  /// (kFit) make its step at the fit's own lambda smaller (median 0.03 against 0.04 degrees of
-  /// joint over 60 synthetic clips; 0.11 against 0.74 on the clip where the loss's was largest),
-  /// but held at the default fit's, they make the predictions at lower weights fit worse: the
-  /// targets were met on 7 of 20 seeds against 10 with kLossScale and 9 with kRawLoss, whose
-  /// picks kLossScale repeats on most clips at two thirds of its linearisation time.
+  /// The weights of the linearisation's data part (core/analysis/linearized_fit.h): the loss at
+  /// its fixed scale. The fit's own (kFit), held at the default fit's, make the predictions at
+  /// lower weights fit worse; kRawLoss picks alike in more time (tools/bench/README.md).
   DataWeights data_weights = DataWeights::kLossScale;
   /// Ceres iterations at the chosen lambda, started from the Gauss-Newton prediction there;
   /// 0: the prediction is the fit (its cost evaluated exactly, LinearizedFit::Cost).

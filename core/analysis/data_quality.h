@@ -1,53 +1,28 @@
 #pragma once
 
 // What was wrong with a capture, as seen by a fitted trajectory q(t): the data-quality report
-// of `wavefit fit` (report.json "data_quality", a printed summary, --clean_markers).
+// of `wavefit fit` (report.json "data_quality", a printed summary, --clean_markers). Judged
+// against the fit rather than the marker paths alone, a swapped label or a ghost marker can be
+// told from fast motion, and the report can say where the prior, not the data, chose the pose.
 //
-// From the residuals r = y - h_j(q(t_k)) of every visible sample (paper eq. 2), with the
-// swap threshold T = max(min_outlier_m, outlier_factor * median |r|):
-//  - label swaps: two markers a, b whose fitted positions come within pair_radius_m of each
-//    other somewhere in the clip. A frame is evidence of a swap when exchanging the labels
-//    explains it (swapped RMS below T and below half the labelled RMS, labelled RMS above T),
-//    evidence against when the labels fit (labelled RMS below T). Where neither holds (the fit
-//    has bent the pose part of the way towards the swapped samples, as it does for a marker
-//    alone on its body), the capture's own rigid distances decide: for a label whose body has
-//    at least two other markers in view, the RMS difference between a sample's distances to
-//    them and their median distances over the clip; the frame is evidence of a swap when the
-//    label's own sample is off them by more than T_r and the other label's sample is on them
-//    (within T_r and half the first), with T_r = max(min_outlier_m, outlier_factor * the median
-//    of that RMS over all samples). Where the fit followed both labels part of the way (two
-//    markers each alone on its body), a frame whose exchanged RMS is below half the labelled
-//    one is evidence too, unless the rigid distances hold the labels. A swap is a run of at
-//    least min_swap_frames evidence frames with no frame against in which both labels are in
-//    view (with one label in view, a fit that followed the swap fits it either way); when both
-//    markers are on one body, its fit residual must also drop when the labels are exchanged
-//    (distances alone cannot tell a body from its mirror image). Its span runs from the first to the last evidence frame,
-//    widened over the neighbouring frames, short of one against, where neither labelling fits
-//    but the exchange fits better or one label holds the other's sample, and over those where
-//    the fit followed the swap so far that the label in view fits (the other marker hidden)
-//    but its sample keeps the other marker's distances to its body's markers in view, even one,
-//    and not its own (off them by more than T_r; the other's within T_r and half that). A
-//    candidate stands if no candidate with a larger drop (fit and rigid, summed) overlaps it
-//    with a marker in common.
-//    Swaps that overlap and share a marker compose (three labels in a cycle over the overlap,
-//    which no exchange of two undoes), so the search runs in passes: each on the labels as the
-//    earlier passes left them, a later pass keeping only swaps that overlap an earlier one with
-//    one marker in common or that an earlier pass set aside.
-//  - outliers, after undoing the swaps: with d = |r - the median residual of the same marker's
-//    visible samples within neighbourhood_frames| and T_o = max(min_outlier_m, outlier_factor *
-//    median d), samples with |r| > T_o and d > T_o (a sample that only shares its neighbours'
-//    offset, e.g. a marker that slipped or a model that does not fit the performer, is not one)
-//    and more than T_o off its own path through its neighbouring samples (cubic from two each
-//    side, else their midpoint, else extrapolated from two on one side; a sample with neither
-//    is judged by the residual tests alone), so that a fit that missed a fast movement does not
-//    turn good samples into outliers.
-//  - dropouts: the runs of frames a model marker is missing (a marker never seen is one dropout
-//    over the whole clip);
-//  - bridged intervals, per DOF: runs of frames where no visible marker depends on the DOF
-//    (DeterminedDofs, core/fit/frame_ik.h) or the weighted marker Jacobian at q(t_k) leaves it
-//    undetermined: the part of its column (scaled to unit length) independent of the other
-//    columns, 1 / (N^+)_ii with N the scaled J^T J, is below rank_tolerance. There the
-//    smoothness prior, not the data, chose the pose.
+// From the residuals r = y - h_j(q(t_k)) of the visible samples (paper eq. 2), with thresholds
+// T = max(min_outlier_m, outlier_factor * median |r|) for swaps and T_o likewise from the median
+// of d, a residual's distance from the median residual of the marker's neighbouring samples:
+//  - label swaps: markers whose fitted positions come within pair_radius_m. A frame is evidence
+//    when exchanging the labels explains it or, where the fit followed the swap part of the way,
+//    when the capture's own rigid distances to the other markers of the label's body say so. A
+//    swap is a run of min_swap_frames evidence frames with none against; two markers of one body
+//    must also lower the fit residual when exchanged (distances cannot tell a body from its
+//    mirror image). Overlapping swaps that share a marker cycle three labels, so the search runs
+//    in passes (LabelSwap::pass).
+//  - outliers, swaps undone: |r| > T_o and d > T_o, and more than T_o off the marker's own path
+//    through its neighbouring samples (so that a fit that missed a fast movement does not turn
+//    good samples into outliers).
+//  - dropouts: the runs of frames a model marker is missing (a marker never seen: one dropout).
+//  - bridged intervals per DOF: no visible marker depends on it (DeterminedDofs,
+//    core/fit/frame_ik.h), or the weighted marker Jacobian leaves it undetermined (its
+//    independent fraction below rank_tolerance).
+// How well it detects: tools/bench/README.md, "Data quality detection".
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>

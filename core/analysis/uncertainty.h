@@ -33,9 +33,8 @@ struct UncertaintyOptions {
   double threshold_rad = 5.0 * 3.14159265358979323846 / 180.0;
   double threshold_m = 0.02;  ///< The same for translational DOFs, m.
   /// The weights of the linearisation's data part (core/analysis/linearized_fit.h): the fit's own, the
-  /// problem whose solution the fit is. The loss on the raw residuals (one residual block per
-  /// observation, not compressed per frame) was slower, 1.08-1.79 times the fit on eight seeded
-  /// clips against 1.08-1.55, at the same coverage within 1 %.
+  /// problem whose solution the fit is (the loss on the raw residuals, one block per observation,
+  /// is slower for the same coverage: tools/bench/README.md).
   DataWeights data_weights = DataWeights::kFit;
 
   bool IsValid(std::string* error) const;

@@ -32,7 +32,7 @@ std::string MethodName(Method method);
 /// How the coefficients are split into Ceres parameter blocks (see CoefficientLayout).
 enum class BlockLayout {
   kFunction,  ///< One block per basis function holding every DOF.
-  kChain,     ///< One block per basis function and kinematic chain (the default, measured).
+  kChain,     ///< One block per basis function and kinematic chain (the default).
   kDof,       ///< One block per basis function and DOF.
 };
 bool ParseBlockLayout(const std::string& text, BlockLayout* layout);
@@ -81,8 +81,7 @@ struct BasisOptions {
   /// 1 s, 7 for 10 s. The loop then only adds wavelets where the motion is faster than that. A
   /// coarser start costs more, not less: a frame touches degree + 1 B-splines of any level but
   /// about 7 more functions per partly active wavelet level, and the early rounds drive bases
-  /// that cannot fit the motion (L = 3 took 3 to 5 times the CPU of L = 6 on the bench's 5 s and
-  /// 60 s clips, for about the same fit).
+  /// that cannot fit the motion (tools/bench/README.md, Speed).
   int coarse_level = kCoarseLevelFromDuration;
   /// K: wavelets of levels L <= j < K may be added (span V^K); for a clip of up to 5 s, shifted
   /// like L (capped at 14); at least L, or 6 with the level from the duration.
@@ -134,7 +133,7 @@ struct RefinementOptions {
   /// projected guess (a frame while the projection fits worse than the tolerance and than the
   /// per-frame IK by 10 %), re-projecting instead of solving. Far fewer Ceres iterations on clean
   /// captures, but the solve then starts from the IK's own glitches, which heavy occlusion makes
-  /// much worse (README, Performance): off by default.
+  /// much worse (tools/bench/README.md, Speed): off by default.
   bool refine_initial_guess = false;
 
   bool IsValid(std::string* error) const;
@@ -184,7 +183,7 @@ struct FitOptions {
   SolverOptions solver;
   /// On each marker residual of the batch solve.
   /// Robust by default: with the reweighting, outliers and swapped labels cost the clean
-  /// capture nothing measurable (README, Data quality). The per-frame IK has its own loss
+  /// capture little (tools/bench/README.md, Robust fits). The per-frame IK has its own loss
   /// (frame_ik.loss, none by default).
   RobustLossOptions marker_loss = RobustLossOptions{LossType::kCauchy};
   /// Residual terms beyond the markers and the prior (joint soft limits, ...), added to every

@@ -7,9 +7,7 @@ endforeach()
 
 if(TARGET wavefit)
   # The command-line tests run build/bin/wavefit.
-  if(TARGET basis_basis_command_test)
-    add_dependencies(basis_basis_command_test wavefit)
-  endif()
+  add_dependencies(basis_basis_command_test wavefit)
   # Cross-check of `wavefit basis --matrix=P|Q|G` against the independent numpy implementation
   # tools/scripts/basis_reference.py, degrees 1-5 and levels 0-10, to 1e-9 (Q columns up to sign).
   # Debian's python3 has python3-numpy (tools/setup.sh); another python3 first on PATH may not.

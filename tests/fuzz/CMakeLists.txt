@@ -14,9 +14,6 @@ foreach(name c3d trc marker_map marker_set trajectory_json manifest contact_sche
     set(deps wavefit::residuals)
   endif()
   if(name STREQUAL "trajectory_json")
-    if(NOT TARGET wavefit_fit)
-      continue()
-    endif()
     set(deps wavefit::fit)
   endif()
   wavefit_add_test(fuzz_${name}_regressions
