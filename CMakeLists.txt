@@ -38,11 +38,10 @@ if(WAVEFIT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Dependencies run one way: common (whole-file reading, the standard library alone) <- basis,
-# kinematics (Eigen; kinematics also urdfdom and common) <- residuals <- core <- tools, with
-# core/io (file formats, on common) under core; inside core, fit <- analysis, setup, export,
-# synth <- pipeline (core/CMakeLists.txt).
-add_subdirectory(common)
+# Dependencies run one way: core/io (file formats and whole-file reading; Eigen, zlib), the
+# ground floor, <- basis (Eigen), kinematics (Eigen, urdfdom; io to read its files) <- residuals
+# <- core <- tools; inside core, fit <- analysis, setup, export, synth <- pipeline
+# (core/CMakeLists.txt).
 add_subdirectory(core/io)
 add_subdirectory(basis)
 add_subdirectory(kinematics)

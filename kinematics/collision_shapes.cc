@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "common/read_file.h"
+#include "core/io/read_file.h"
 
 namespace wavefit::kinematics {
 
@@ -107,7 +107,7 @@ bool LoadCollisionShapes(const std::string& path,
                          std::vector<CollisionShape>* shapes,
                          std::string* error) {
   std::string text;
-  if (!common::ReadTextFile(path, &text, error)) return false;
+  if (!io::ReadTextFile(path, &text, error)) return false;
   return LoadCollisionShapesString(text, path, model, shapes, error);
 }
 

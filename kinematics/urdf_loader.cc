@@ -11,7 +11,7 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "common/read_file.h"
+#include "core/io/read_file.h"
 #include "kinematics/internal/model_access.h"
 
 namespace wavefit::kinematics {
@@ -295,7 +295,7 @@ bool LoadUrdf(const std::string& path,
     return false;
   }
   std::string text;
-  if (!common::ReadTextFile(path, &text, error)) return false;
+  if (!io::ReadTextFile(path, &text, error)) return false;
   return LoadUrdfString(text, path, options, model, error, warnings);
 }
 

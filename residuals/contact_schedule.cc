@@ -1,6 +1,6 @@
 #include "residuals/contact_schedule.h"
 
-#include "common/read_file.h"
+#include "core/io/read_file.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -242,7 +242,7 @@ bool ReadContactSchedule(const std::string& path,
                          std::vector<ScheduledStance>* stances,
                          std::string* error) {
   std::string text;
-  if (!common::ReadTextFile(path, &text, error, "the contact schedule")) return false;
+  if (!io::ReadTextFile(path, &text, error, "the contact schedule")) return false;
   return ParseContactSchedule(text, path, stances, error);
 }
 

@@ -1,6 +1,6 @@
 #include "core/io/c3d_reader.h"
 
-#include "common/read_file.h"
+#include "core/io/read_file.h"
 #include "core/io/internal/c3d_parameters.h"
 
 #include <algorithm>
@@ -186,7 +186,7 @@ bool C3dParser::ReadDataStart(Layout* layout, std::string* error) {
   long long data_start = layout->header_data_start;
   if (Number("POINT:DATA_START", 0, &value, /*unsigned_int=*/true)) {
     long long parameter = 0;
-    // 2^40 blocks is far beyond any file common::ReadFileBytes accepts, and (block - 1) * 512 stays exact.
+    // 2^40 blocks is far beyond any file io::ReadFileBytes accepts, and (block - 1) * 512 stays exact.
     if (!ToInteger(value, 1, 1LL << 40, &parameter)) {
       return Fail("data start block (POINT:DATA_START) " + Format(value) + " is invalid", error);
     }
@@ -406,7 +406,7 @@ bool ParseC3d(const std::string& bytes,
 
 bool ReadC3d(const std::string& path, MarkerData* data, std::string* error, std::vector<std::string>* warnings) {
   std::string bytes;
-  if (!common::ReadFileBytes(path, &bytes, error)) return false;
+  if (!io::ReadFileBytes(path, &bytes, error)) return false;
   return ParseC3d(bytes, path, data, error, warnings);
 }
 

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "common/read_file.h"
+#include "core/io/read_file.h"
 #include "core/io/atomic_file.h"
 #include "core/io/csv.h"
 
@@ -254,7 +254,7 @@ bool ParseTrc(const std::string& text, const std::string& name, MarkerData* data
 
 bool ReadTrc(const std::string& path, MarkerData* data, std::string* error) {
   std::string text;
-  if (!common::ReadFileBytes(path, &text, error)) return false;
+  if (!io::ReadFileBytes(path, &text, error)) return false;
   return ParseTrc(text, path, data, error);
 }
 

@@ -12,7 +12,8 @@ foreach(src ${WAVEFIT_TEST_SOURCES})
   wavefit_add_test(kinematics_${name} SOURCES ${src} DEPS ${deps})
 endforeach()
 
-# Layering: kinematics is plain maths over Eigen and urdfdom; it includes no header of the
-# folders above it (residuals, core with its file readers, tools).
+# Layering: kinematics is plain maths over Eigen and urdfdom that reads its files with core/io's
+# reader, the ground floor; it includes no header of the folders above it (residuals, the rest of
+# core, tools).
 add_test(NAME kinematics_includes_nothing_from_above
-  COMMAND sh -c "! grep -rnE '#include \"(residuals|core|tools)/' '${PROJECT_SOURCE_DIR}/kinematics'")
+  COMMAND sh -c "! grep -rnE '#include \"(residuals/|core/[^i]|core/i[^o]|tools/)' '${PROJECT_SOURCE_DIR}/kinematics'")

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "common/read_file.h"
+#include "core/io/read_file.h"
 #include "core/io/csv.h"
 
 namespace wavefit::tools::batch {
@@ -258,7 +258,7 @@ bool CheckManifestFiles(const Manifest& manifest, std::string* error) {
 
 bool ReadManifest(const std::string& path, Manifest* manifest, std::string* error) {
   std::string text;
-  if (!common::ReadTextFile(path, &text, error, "the manifest")) return false;
+  if (!io::ReadTextFile(path, &text, error, "the manifest")) return false;
   const size_t slash = path.rfind('/');
   const std::string base_dir = slash == std::string::npos ? "." : path.substr(0, slash == 0 ? 1 : slash);
   return ParseManifest(text, path, base_dir, manifest, error) && CheckManifestFiles(*manifest, error);

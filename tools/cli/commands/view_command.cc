@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "common/read_file.h"
+#include "core/io/read_file.h"
 #include "core/export/view_data.h"
 #include "core/fit/observations.h"
 #include "core/fit/trajectory.h"
@@ -80,7 +80,7 @@ bool LoadFit(const std::string& dir, LoadedFit* fit, std::string* error) {
     *error = dir + ": no fit here (no report.json; write one with wavefit fit --out=" + dir + ")";
     return false;
   }
-  if (!common::ReadTextFile(report_path, &fit->report_text, error)) return false;
+  if (!io::ReadTextFile(report_path, &fit->report_text, error)) return false;
   const nlohmann::json report = nlohmann::json::parse(fit->report_text, nullptr, /*allow_exceptions=*/false);
   if (report.is_discarded() || !report.is_object()) {
     *error = report_path + ": not valid JSON";

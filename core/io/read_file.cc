@@ -1,9 +1,9 @@
-#include "common/read_file.h"
+#include "core/io/read_file.h"
 
 #include <fstream>
 #include <sstream>
 
-namespace wavefit::common {
+namespace wavefit::io {
 
 bool ReadTextFile(const std::string& path, std::string* text, std::string* error, const std::string& what) {
   std::ifstream in(path, std::ios::binary);
@@ -46,4 +46,4 @@ bool ReadFileBytes(const std::string& path, std::string* bytes, std::string* err
   return true;
 }
 
-}  // namespace wavefit::common
+}  // namespace wavefit::io

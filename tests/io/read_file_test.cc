@@ -1,11 +1,11 @@
-#include "common/read_file.h"
+#include "core/io/read_file.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <string>
 
-namespace wavefit::common {
+namespace wavefit::io {
 namespace {
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
@@ -42,4 +42,4 @@ TEST(ReadFileBytes, ReadsTheWholeFileAndRefusesOneAboveTheLimit) {
 }
 
 }  // namespace
-}  // namespace wavefit::common
+}  // namespace wavefit::io

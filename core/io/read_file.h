@@ -1,14 +1,13 @@
 #pragma once
 
 // Reading a whole file into memory, for every reader of the project (URDF, collision shapes,
-// contact schedules, marker data, manifests, fit folders). It sits below every other library
-// (it needs only the standard library) so that kinematics, which includes nothing from core/,
-// reads its files with the same code as core's readers.
+// contact schedules, marker data, manifests, fit folders). core/io is the ground floor: kinematics
+// and residuals read their files with it too.
 
 #include <cstddef>
 #include <string>
 
-namespace wavefit::common {
+namespace wavefit::io {
 
 /// Reads the whole file `path` into `*text` (bytes as stored: no newline translation). Reads
 /// what a stream gives, so pipes and other unseekable files work. `what` names the file in
@@ -28,4 +27,4 @@ bool ReadFileBytes(const std::string& path,
                    std::string* error,
                    size_t max_bytes = size_t{1} << 32);
 
-}  // namespace wavefit::common
+}  // namespace wavefit::io
