@@ -40,7 +40,7 @@ struct WindowOptions {
   /// Window length, s; clips no longer than this (and any clip when 0) are fitted as one window.
   /// 10 s by measurement: the CPU per frame stays flat with clip length and the peak memory is
   /// that of one 10 s solve; shorter windows cost more seams (a 60 s clip in 5 s windows fitted
-  /// 8 % worse in joint angles, with 12 % more CPU) and more overlap (README, Performance).
+  /// 8 % worse in joint angles, with 12 % more CPU) and more overlap (tools/bench/README.md, Long clips).
   double window_seconds = 10;
   /// Overlap of neighbouring windows, s: the blend span of each seam. 0 < overlap < window / 2.
   double overlap_seconds = 1;

@@ -131,7 +131,7 @@ TEST(RobotFit, CmuClipOnH1WithoutWristsOrAnkleRollStillFits) {
   EXPECT_EQ(commas + 1, 7 + 19);
 }
 
-// The README's profile command: one flag file says model, marker set, scales, limits and export.
+// The profile command of the README's Robots section: one flag file says model, marker set, scales, limits and export.
 TEST(RobotFit, ProfileFlagFilesAreTheWholeCommand) {
   for (const std::string robot : {"unitree_g1", "unitree_h1"}) {
     const std::string out = ::testing::TempDir() + "profile_" + robot;

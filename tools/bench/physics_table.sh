@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Runs the README's physics fits (CMU 85_02 on the G1 and H1 profiles with their physical terms
+# Runs the physics fits of tools/bench/README.md, "Physical terms" (CMU 85_02 on the G1 and H1 profiles with their physical terms
 # off and on, Hamner running on the performer without and with foot contact) and prints the
-# README's table from their report.json files, so that a change of the solver's defaults shows
+# table there from their report.json files, so that a change of the solver's defaults shows
 # what it does to the feet. Needs build/bin/wavefit and ../shared/data; fits go to build/physics/.
 #
 #   tools/bench/physics_table.sh             all six fits
