@@ -117,9 +117,9 @@ bool AddNeutralFrame(const kinematics::Model& base,
 }
 
 // The joint problem's geometry unknowns (the poses are the caller's) and the problem itself.
-// Ceres orders the blocks of an elimination group by address, so the solution's last bits depend
-// on the order the unknowns and the problem are allocated in: the unknowns first, then the
-// problem (SetUpUnknowns, then AddMarkerResiduals creates it).
+// Ceres orders the blocks of an elimination group by their addresses, so the solve works on one
+// buffer holding every unknown in a fixed order (the poses, then the scales, then the offsets):
+// the solution is then the same from run to run, whatever the heap did before.
 struct JointProblem {
   const kinematics::Model* base = nullptr;
   int num_groups = 0;
@@ -127,12 +127,19 @@ struct JointProblem {
   std::vector<double> scales;       // per group; one unused value when there is none
   std::vector<Eigen::Vector3d> offsets;
   std::vector<int> seen;            // observations per marker
+  int pose_size = 0;
+  std::vector<double> unknowns;  // the poses, the scales, the offsets: Ceres' blocks
   std::unique_ptr<ceres::Problem> problem;
+
+  double* pose(int k) { return unknowns.data() + static_cast<size_t>(k) * pose_size; }
+  double* scale_block() { return unknowns.data() + unknowns.size() - 3 * offsets.size() - scales.size(); }
+  double* offset(int j) { return unknowns.data() + unknowns.size() - 3 * (offsets.size() - j); }
 };
 
 void SetUpUnknowns(const kinematics::Model& base,
                    const Observations& sub,
                    const std::vector<ScaleGroup>& groups,
+                   const std::vector<Eigen::VectorXd>& poses,
                    JointProblem* joint) {
   joint->base = &base;
   joint->num_groups = static_cast<int>(groups.size());
@@ -145,20 +152,32 @@ void SetUpUnknowns(const kinematics::Model& base,
   for (int j = 0; j < base.num_markers(); ++j) joint->offsets[j] = base.markers()[j].p_BM;
   joint->seen.assign(base.num_markers(), 0);
   for (const Observation& o : sub.list) joint->seen[o.marker]++;
+  joint->pose_size = base.num_dofs();
+  joint->unknowns.clear();
+  std::vector<double>& u = joint->unknowns;
+  for (const Eigen::VectorXd& pose : poses) u.insert(u.end(), pose.data(), pose.data() + pose.size());
+  u.insert(u.end(), joint->scales.begin(), joint->scales.end());
+  for (const Eigen::Vector3d& offset : joint->offsets) u.insert(u.end(), offset.data(), offset.data() + 3);
 }
 
-void AddMarkerResiduals(const Observations& sub,
-                        const RobustLossOptions& loss_options,
-                        std::vector<Eigen::VectorXd>* poses,
-                        JointProblem* joint) {
+// The solved unknowns back into the poses, scales and offsets.
+void CopyUnknownsBack(JointProblem* joint, std::vector<Eigen::VectorXd>* poses) {
+  for (size_t k = 0; k < poses->size(); ++k) {
+    (*poses)[k] = Eigen::Map<const Eigen::VectorXd>(joint->pose(static_cast<int>(k)), joint->pose_size);
+  }
+  std::copy(joint->scale_block(), joint->scale_block() + joint->scales.size(), joint->scales.begin());
+  for (size_t j = 0; j < joint->offsets.size(); ++j) joint->offsets[j] = Eigen::Vector3d(joint->offset(static_cast<int>(j)));
+}
+
+void AddMarkerResiduals(const Observations& sub, const RobustLossOptions& loss_options, JointProblem* joint) {
   joint->problem = std::make_unique<ceres::Problem>();
   ceres::LossFunction* loss = MakeLossFunction(loss_options);
   std::unique_ptr<ceres::LossFunction> unused_loss(loss);  // owned by the problem once used
   bool loss_used = false;
   for (const Observation& o : sub.list) {
-    std::vector<double*> blocks = {(*poses)[o.frame].data()};
-    if (joint->num_groups > 0) blocks.push_back(joint->scales.data());
-    blocks.push_back(joint->offsets[o.marker].data());
+    std::vector<double*> blocks = {joint->pose(o.frame)};
+    if (joint->num_groups > 0) blocks.push_back(joint->scale_block());
+    blocks.push_back(joint->offset(o.marker));
     joint->problem->AddResidualBlock(
         residuals::CalibratedMarkerResidual::Create(
             joint->base, joint->group_of_joint, joint->num_groups, o.marker, o.y_W)
@@ -170,10 +189,10 @@ void AddMarkerResiduals(const Observations& sub,
 }
 
 // The poses within the joint limits (clamped there first, as Ceres wants a feasible start).
-void BoundPoses(std::vector<Eigen::VectorXd>* poses, JointProblem* joint) {
+void BoundPoses(int num_poses, JointProblem* joint) {
   const kinematics::Model& base = *joint->base;
-  for (Eigen::VectorXd& pose : *poses) {
-    double* q = pose.data();
+  for (int k = 0; k < num_poses; ++k) {
+    double* q = joint->pose(k);
     if (!joint->problem->HasParameterBlock(q)) continue;
     for (int dof = 6; dof < base.num_dofs(); ++dof) {
       const auto& limits = base.dof_limits(dof);
@@ -202,8 +221,8 @@ void AddPosePriors(const CalibrationOptions& options,
   }
   for (int k = 0; k < static_cast<int>(poses->size()); ++k) {
     const double stiffness = k == neutral_frame ? options.neutral_pose_stiffness : options.pose_stiffness;
-    if (stiffness > 0 && joint->problem->HasParameterBlock((*poses)[k].data())) {
-      joint->problem->AddResidualBlock(new ceres::NormalPrior(stiffness * A, standing), nullptr, (*poses)[k].data());
+    if (stiffness > 0 && joint->problem->HasParameterBlock(joint->pose(k))) {
+      joint->problem->AddResidualBlock(new ceres::NormalPrior(stiffness * A, standing), nullptr, joint->pose(k));
     }
   }
 }
@@ -215,7 +234,7 @@ void AddOffsetPriors(const CalibrationOptions& options, bool static_trial, Joint
   for (int j = 0; j < base.num_markers(); ++j) {
     if (joint->seen[j] == 0) continue;
     if (!options.estimate_offsets) {
-      joint->problem->SetParameterBlockConstant(joint->offsets[j].data());
+      joint->problem->SetParameterBlockConstant(joint->offset(j));
       continue;
     }
     double stiffness = base.markers()[j].stiffness >= 0 ? base.markers()[j].stiffness : options.offset_stiffness;
@@ -224,7 +243,7 @@ void AddOffsetPriors(const CalibrationOptions& options, bool static_trial, Joint
     if (a > 0) {
       joint->problem->AddResidualBlock(
           new ceres::NormalPrior(a * Eigen::Matrix3d::Identity(), base.markers()[j].p_BM), nullptr,
-          joint->offsets[j].data());
+          joint->offset(j));
     }
   }
 }
@@ -242,11 +261,11 @@ void AddScalePriors(const CalibrationOptions& options,
   }
   if (options.scale_stiffness > 0) {
     joint->problem->AddResidualBlock(new ceres::NormalPrior(A, Eigen::VectorXd::Ones(num_groups)), nullptr,
-                                    joint->scales.data());
+                                    joint->scale_block());
   }
   for (int g = 0; g < num_groups; ++g) {
-    joint->problem->SetParameterLowerBound(joint->scales.data(), g, options.min_scale);
-    joint->problem->SetParameterUpperBound(joint->scales.data(), g, options.max_scale);
+    joint->problem->SetParameterLowerBound(joint->scale_block(), g, options.min_scale);
+    joint->problem->SetParameterUpperBound(joint->scale_block(), g, options.max_scale);
   }
 }
 
@@ -259,12 +278,12 @@ void SolveJointProblem(const CalibrationOptions& options,
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::DENSE_SCHUR;
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (Eigen::VectorXd& pose : *poses) {
-    if (joint->problem->HasParameterBlock(pose.data())) ordering->AddElementToGroup(pose.data(), 0);
+  for (int k = 0; k < static_cast<int>(poses->size()); ++k) {
+    if (joint->problem->HasParameterBlock(joint->pose(k))) ordering->AddElementToGroup(joint->pose(k), 0);
   }
-  if (joint->num_groups > 0) ordering->AddElementToGroup(joint->scales.data(), 1);
+  if (joint->num_groups > 0) ordering->AddElementToGroup(joint->scale_block(), 1);
   for (int j = 0; j < joint->base->num_markers(); ++j) {
-    if (joint->seen[j] > 0) ordering->AddElementToGroup(joint->offsets[j].data(), 1);
+    if (joint->seen[j] > 0) ordering->AddElementToGroup(joint->offset(j), 1);
   }
   solver.linear_solver_ordering = ordering;
   solver.max_num_iterations = options.max_iterations;
@@ -276,6 +295,7 @@ void SolveJointProblem(const CalibrationOptions& options,
   ceres::Solve(solver, joint->problem.get(), &summary);
   result->iterations = static_cast<int>(summary.iterations.size()) - 1;
   result->termination = ceres::TerminationTypeToString(summary.termination_type);
+  CopyUnknownsBack(joint, poses);
 }
 
 // The solved geometry into `result`: joint offset factors relative to `model` (a static start's
@@ -403,9 +423,9 @@ bool Calibrate(const kinematics::Model& model,
   result->groups = options.estimate_scales ? MakeGroups(base, options.symmetric_scales)
                                            : std::vector<ScaleGroup>();
   JointProblem joint;
-  SetUpUnknowns(base, sub, result->groups, &joint);
-  AddMarkerResiduals(sub, options.ik.loss, &poses, &joint);
-  BoundPoses(&poses, &joint);
+  SetUpUnknowns(base, sub, result->groups, poses, &joint);
+  AddMarkerResiduals(sub, options.ik.loss, &joint);
+  BoundPoses(static_cast<int>(poses.size()), &joint);
   AddPosePriors(options, neutral_frame, &poses, &joint);
   AddOffsetPriors(options, result->static_trial, &joint);
   AddScalePriors(options, result->groups, static_cast<int>(poses.size()), &joint);
