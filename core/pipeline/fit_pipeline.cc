@@ -7,6 +7,7 @@
 #include "core/io/marker_matching.h"
 #include "core/pipeline/fit_report.h"
 #include "core/pipeline/option_table.h"
+#include "core/pipeline/robot_stage_outputs.h"
 #include "core/setup/calibration_steps.h"
 #include "core/setup/scale_check.h"
 
@@ -278,6 +279,7 @@ bool RunFitPipeline(const FitRequest& request,
   }
   if (request.calibrate && !CalibrateModel(c, links_only, result, error)) return false;
   if (!FitAndChooseLambda(c, result, error) || !Analyse(c, result, error)) return false;
+  if (!RunRobotStageIfAsked(request, events, result, error)) return false;
   if (request.out.empty()) return true;
   // Before the fit's outputs, so that a path that cannot be written leaves no report behind.
   if (!request.clean_markers.empty()) {
@@ -288,7 +290,10 @@ bool RunFitPipeline(const FitRequest& request,
       return false;
     }
   }
-  if (!WritePipelineOutputs(request, request.out, result, error)) return false;
+  if (!(result->robot_stage_ran ? WriteRobotStageOutputs(request, result, error)
+                                 : WritePipelineOutputs(request, request.out, result, error))) {
+    return false;
+  }
   if (!request.dump_jacobian.empty() && result->fit.jacobian.rows() > 0 &&
       !WriteJacobianText(request.dump_jacobian, result->fit.jacobian, error)) {
     return false;

@@ -19,6 +19,7 @@
 #include "core/fit/windowed_fit.h"
 #include "core/io/marker_data.h"
 #include "core/pipeline/fit_request.h"
+#include "core/robot/robot_stage.h"
 #include "kinematics/model.h"
 
 namespace wavefit::core {
@@ -56,6 +57,9 @@ struct FitPipelineResult {
   FitErrors errors;  ///< As report.json gives them (when outputs were written).
   std::vector<std::string> unmatched_labels, missing_markers;
   std::string model_path, markerset_path;  ///< Of the model fitted (the calibrated files).
+  /// The robot stage (core/pipeline/robot_stage_outputs.h), when it ran.
+  bool robot_stage_ran = false;
+  RobotStageResult robot;
 };
 
 /// Runs `request` (valid: FitRequest::IsValid). Errors name options with `option_prefix`

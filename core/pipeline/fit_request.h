@@ -15,6 +15,7 @@
 #include "core/fit/fit_options.h"
 #include "core/fit/model_files.h"
 #include "core/fit/windowed_fit.h"
+#include "core/robot/robot_stage.h"
 #include "core/setup/calibration.h"
 
 namespace wavefit::core {
@@ -38,6 +39,10 @@ struct FitRequest {
   /// Trials calibrated on in turn (each used whole); empty: the fitted clip.
   std::vector<std::string> calibration_markers;
   CalibrationOptions calibration;
+
+  // The robot stage: the fit of a scaled model re-solved on the unscaled robot
+  // (core/robot/robot_stage.h).
+  RobotStageOptions robot;
 
   // The analyses of the fit.
   int self_check = 0;  ///< Hidden spans of one marker (plus one whole-limb span); 0: none.

@@ -10,7 +10,8 @@ const std::vector<OptionSpec>& FitOptionTable() {
     std::vector<OptionSpec> all;
     for (auto group : {internal::InputOptions, internal::BasisAndPriorOptions, internal::LoopAndLossOptions,
                        internal::SolverOptionsTable, internal::CalibrationOptionsTable,
-                       internal::AnalysisAndOutputOptions}) {
+                       internal::AnalysisAndOutputOptions,
+                       internal::RobotStageOptionsTable}) {
       for (OptionSpec& spec : group()) all.push_back(std::move(spec));
     }
     return all;
@@ -83,6 +84,7 @@ bool FitRequest::IsValid(std::string* error, const std::string& prefix) const {
     return false;
   }
   if (calibrate && !calibration.IsValid(error)) return false;
+  if (!robot.IsValid(error)) return *error = prefix + *error, false;
   return true;
 }
 

@@ -57,12 +57,14 @@ void BothSolvers(FitRequest* request, Apply apply) {
   apply(&request->fit.frame_ik.solver);
 }
 
-/// The entries by group, in --help's order (option_groups.cc, output_option_groups.cc).
+/// The entries by group, in --help's order (option_groups.cc, output_option_groups.cc,
+/// robot_option_groups.cc).
 std::vector<OptionSpec> InputOptions();
 std::vector<OptionSpec> BasisAndPriorOptions();
 std::vector<OptionSpec> LoopAndLossOptions();
 std::vector<OptionSpec> SolverOptionsTable();
 std::vector<OptionSpec> CalibrationOptionsTable();
 std::vector<OptionSpec> AnalysisAndOutputOptions();
+std::vector<OptionSpec> RobotStageOptionsTable();
 
 }  // namespace wavefit::core::internal
