@@ -42,7 +42,7 @@ struct RobotStageOptions {
   double arm_weight = 1;
   double other_weight = 1;
   /// Ceres iterations of the solve; the start is already close.
-  int max_iterations = 30;
+  int max_iterations = 12;
 
   bool IsValid(std::string* error) const;
 };
