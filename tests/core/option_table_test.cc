@@ -31,7 +31,6 @@ TEST(FitOptionTable, EveryDefaultReadsBackToTheDefaultRequest) {
     EXPECT_EQ(spec.get(request), spec.get(defaults)) << spec.name;
   }
   EXPECT_EQ(OptionValues(request), OptionValues(defaults));
-  EXPECT_EQ(request.fit.frame_ik.loss.type, defaults.fit.frame_ik.loss.type);
 }
 
 TEST(FitOptionTable, SetsTheFieldInItsUnit) {

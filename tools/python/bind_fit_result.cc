@@ -9,6 +9,7 @@
 #include "core/export/unitree_export.h"
 #include "core/fit/trajectory_json.h"
 #include "core/pipeline/fit_report.h"
+#include "core/pipeline/robot_stage_outputs.h"
 #include "tools/python/fit_result_dicts.h"
 
 namespace wavefit::python {
@@ -37,6 +38,12 @@ std::vector<double> OutputGrid(const PyFitResult& r, double rate) {
   return core::OutputTimes(r.fit.observations, rate);
 }
 
+// The motion that executes: the robot stage's when it ran (a scaled model), else the fit's.
+const core::FitResult& Executed(const PyFitResult& r) { return r.fit.robot_stage_ran ? r.fit.robot.fit : r.fit.fit; }
+const kinematics::Model& ExecutedModel(const PyFitResult& r) {
+  return r.fit.robot_stage_ran ? r.fit.robot.robot : r.fit.model;
+}
+
 py::object Coefficients(const PyFitResult& r) {
   auto one = [](const core::Trajectory* t) -> py::object {
     if (auto* b = dynamic_cast<const core::BasisTrajectory*>(t))
@@ -45,7 +52,7 @@ py::object Coefficients(const PyFitResult& r) {
       return MatrixToArray(s->samples());
     return py::none();
   };
-  const core::Trajectory* t = r.fit.fit.trajectory.get();
+  const core::Trajectory* t = Executed(r).trajectory.get();
   if (auto* blended = dynamic_cast<const core::BlendedTrajectory*>(t)) {
     py::list windows;
     for (const auto& w : blended->windows()) windows.append(one(w.get()));
@@ -134,13 +141,18 @@ void WriteOutputs(PyFitResult& r,
   std::string error;
   py::gil_scoped_release release;
   std::lock_guard<std::mutex> lock(r.writing);
-  Check(core::WritePipelineOutputs(request, directory, &r.fit, &error), error);
+  if (r.fit.robot_stage_ran) {
+    request.out = directory;
+    Check(core::WriteRobotStageOutputs(request, &r.fit, &error), error);
+  } else {
+    Check(core::WritePipelineOutputs(request, directory, &r.fit, &error), error);
+  }
 }
 
 void WriteUnitreeCsv(const PyFitResult& r, const std::string& path, double rate) {
-  const Eigen::MatrixXd q = r.fit.fit.trajectory->Evaluate(OutputGrid(r, rate), 0);
+  const Eigen::MatrixXd q = Executed(r).trajectory->Evaluate(OutputGrid(r, rate), 0);
   std::string error;
-  Check(core::WriteUnitreeCsv(path, r.fit.model, q, &error), error);
+  Check(core::WriteUnitreeCsv(path, ExecutedModel(r), q, &error), error);
 }
 
 void WriteTrajectoryCsv(const PyFitResult& r,
@@ -149,9 +161,9 @@ void WriteTrajectoryCsv(const PyFitResult& r,
                         int derivative) {
   if (derivative < 0 || derivative > 2) ThrowValue("derivative must be 0, 1 or 2");
   const std::vector<double> times = OutputGrid(r, rate);
-  const Eigen::MatrixXd q = r.fit.fit.trajectory->Evaluate(times, derivative);
+  const Eigen::MatrixXd q = Executed(r).trajectory->Evaluate(times, derivative);
   std::string error;
-  Check(core::WriteTrajectoryCsv(path, r.fit.model.dof_names(), times, q, &error), error);
+  Check(core::WriteTrajectoryCsv(path, ExecutedModel(r).dof_names(), times, q, &error), error);
 }
 
 // The fitted model (calibrated when the fit calibrated); it keeps the result alive.
@@ -174,7 +186,12 @@ void BindFitResult(py::module_& m) {
   py::class_<PyFitResult, std::shared_ptr<PyFitResult>>(m, "FitResult")
       .def_property_readonly(
           "trajectory",
-          [](R r) { return std::make_shared<PyTrajectory>(PyTrajectory{r.fit.fit.trajectory}); })
+          [](R r) { return std::make_shared<PyTrajectory>(PyTrajectory{Executed(r).trajectory}); })
+      .def_property_readonly("first_stage_trajectory",
+                             [](R r) -> py::object {
+                               if (!r.fit.robot_stage_ran) return py::none();
+                               return py::cast(std::make_shared<PyTrajectory>(PyTrajectory{r.fit.fit.trajectory}));
+                             })
       .def_property_readonly("coefficients", &Coefficients)
       .def_property_readonly("rounds", &Rounds)
       .def_property_readonly("windows", &Windows)
@@ -200,7 +217,7 @@ void BindFitResult(py::module_& m) {
       .def_property_readonly("data_quality", &DataQualityDict)
       .def_property_readonly("frame_times",
                              [](R r) { return VectorToArray(r.fit.observations.times); })
-      .def_property_readonly("dof_names", [](R r) { return r.fit.model.dof_names(); })
+      .def_property_readonly("dof_names", [](R r) { return ExecutedModel(r).dof_names(); })
       .def_property_readonly("marker_rms_m",
                              [](R r) {
                                return core::ComputeFitErrors(
@@ -223,7 +240,7 @@ void BindFitResult(py::module_& m) {
           "write_coefficients_json",
           [](R r, const std::string& path) {
             std::string error;
-            Check(core::WriteTrajectoryJson(*r.fit.fit.trajectory, path, &error), error);
+            Check(core::WriteTrajectoryJson(*Executed(r).trajectory, path, &error), error);
           },
           py::arg("path"))
       .def(
