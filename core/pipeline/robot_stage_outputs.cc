@@ -5,7 +5,7 @@
 
 #include "core/analysis/data_quality.h"
 #include "core/io/atomic_file.h"
-#include "core/io/c3d_reader.h"
+#include "core/io/read_file.h"
 
 namespace wavefit::core {
 namespace {

@@ -2,7 +2,7 @@
 # (tools/fuzz/seeds/<fuzzer>/) through the fuzzers' own entry points, in the plain build (gcc, no
 # libFuzzer): each fuzzer source is linked with fuzz_regressions_test.cc, which feeds it every file.
 set(WAVEFIT_FUZZ_DIR ${PROJECT_SOURCE_DIR}/tools/fuzz)
-foreach(name c3d trc marker_map marker_set trajectory_json manifest contact_schedule)
+foreach(name c3d trc marker_map marker_set trajectory_json manifest contact_schedule npz)
   set(deps wavefit::io)
   if(name STREQUAL "manifest")
     if(NOT TARGET wavefit_tools_batch)

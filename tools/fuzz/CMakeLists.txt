@@ -45,11 +45,12 @@ target_link_options(wavefit_io_fuzz PUBLIC -fsanitize=address,undefined)
 
 file(GLOB WAVEFIT_FUZZ_BASIS_SOURCES CONFIGURE_DEPENDS ${WAVEFIT_FUZZ_ROOT}/basis/*.cc)
 add_library(wavefit_trajectory_fuzz STATIC ${WAVEFIT_FUZZ_BASIS_SOURCES} ${WAVEFIT_FUZZ_ROOT}/core/fit/trajectory.cc
+  ${WAVEFIT_FUZZ_ROOT}/core/fit/blend.cc
   ${WAVEFIT_FUZZ_ROOT}/core/fit/trajectory_json.cc)
 target_link_libraries(wavefit_trajectory_fuzz PUBLIC wavefit_io_fuzz glog::glog PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(wavefit_trajectory_fuzz PRIVATE -fsanitize=fuzzer-no-link)
 
-foreach(name c3d trc marker_map marker_set trajectory_json manifest contact_schedule)
+foreach(name c3d trc marker_map marker_set trajectory_json manifest contact_schedule npz)
   add_executable(${name}_fuzzer ${CMAKE_CURRENT_SOURCE_DIR}/${name}_fuzzer.cc)
   target_compile_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
   target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer)
@@ -58,3 +59,6 @@ endforeach()
 target_link_libraries(trajectory_json_fuzzer PRIVATE wavefit_trajectory_fuzz)
 target_sources(manifest_fuzzer PRIVATE ${WAVEFIT_FUZZ_ROOT}/tools/cli/batch/manifest.cc)
 target_sources(contact_schedule_fuzzer PRIVATE ${WAVEFIT_FUZZ_ROOT}/residuals/contact_schedule.cc)
+# The npz reader inflates deflated members with zlib.
+find_package(ZLIB REQUIRED)
+target_link_libraries(npz_fuzzer PRIVATE ZLIB::ZLIB)

@@ -22,15 +22,15 @@ command -v clang++ >/dev/null || {
 cmake -S tools/fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build-fuzz -j"$(nproc)"
 
-FUZZERS=(c3d trc marker_map marker_set trajectory_json manifest contact_schedule)
-declare -A FUZZ_SECONDS=([c3d]=240 [trc]=240 [marker_map]=240 [marker_set]=120 [trajectory_json]=120 [manifest]=60 [contact_schedule]=60)
+FUZZERS=(c3d trc marker_map marker_set trajectory_json manifest contact_schedule npz)
+declare -A FUZZ_SECONDS=([c3d]=240 [trc]=240 [marker_map]=240 [marker_set]=120 [trajectory_json]=120 [manifest]=60 [contact_schedule]=60 [npz]=60)
 if [ -n "${WAVEFIT_FUZZ_SECONDS:-}" ]; then
   for name in "${FUZZERS[@]}"; do FUZZ_SECONDS[$name]="$WAVEFIT_FUZZ_SECONDS"; done
 fi
 declare -A FUZZ_DICT=([c3d]="-dict=tools/fuzz/c3d.dict" [trajectory_json]="-dict=tools/fuzz/trajectory_json.dict")
 # Inputs are capped so libFuzzer spends its time mutating structure rather than copying megabytes:
 # the integer Sample01 C3Ds (156 KB) and the std_walking TRCs fit whole, larger seeds are cut.
-declare -A FUZZ_MAX_LEN=([c3d]=160000 [trc]=100000 [marker_map]=4096 [marker_set]=4096 [trajectory_json]=8192 [manifest]=4096 [contact_schedule]=4096)
+declare -A FUZZ_MAX_LEN=([c3d]=160000 [trc]=100000 [marker_map]=4096 [marker_set]=4096 [trajectory_json]=8192 [manifest]=4096 [contact_schedule]=4096 [npz]=8192)
 SHARED_DATA="$(cd .. && pwd)/shared/data"
 declare -A SHARED_SEEDS=([c3d]='*.c3d' [trc]='*.trc' [marker_map]='*.csv')
 CACHE="${XDG_CACHE_HOME:-$HOME/.cache}/wavefit-fuzz"

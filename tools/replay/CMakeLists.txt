@@ -8,7 +8,7 @@ if(NOT WAVEFIT_MUJOCO_INCLUDE_DIR OR NOT WAVEFIT_MUJOCO_LIBRARY)
 endif()
 wavefit_add_library(replay SOURCES
   geom_lowest.cc geom_lowest.h mjcf_prepass.cc mjcf_prepass.h motion.cc motion.h replay.cc replay.h
-  replay_report.cc replay_report.h robot_model.cc robot_model.h internal/xml_scan.cc internal/xml_scan.h
+  replay_report.cc replay_report.h robot_model.cc robot_model.h urdf_mjcf.cc urdf_mjcf.h internal/xml_scan.cc internal/xml_scan.h
   DEPS wavefit::io Eigen3::Eigen)
 target_include_directories(wavefit_replay SYSTEM PUBLIC ${WAVEFIT_MUJOCO_INCLUDE_DIR})
 target_link_libraries(wavefit_replay PUBLIC ${WAVEFIT_MUJOCO_LIBRARY} PRIVATE nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "tools/replay/mjcf_prepass.h"
+#include "tools/replay/urdf_mjcf.h"
 
 namespace wavefit::replay {
 namespace {
@@ -68,6 +69,38 @@ void WarningToStderr(const char* message) {
   std::exit(1);
 }
 
+// A URDF compiled by MuJoCo itself (tools/replay/urdf_mjcf.h) and written back as MJCF text.
+bool CompileUrdf(const std::string& path, const std::string& urdf, std::string* mjcf,
+                 std::vector<std::string>* warnings, std::string* error) {
+  std::string stripped, root, temporary;
+  if (!StripUrdfForMujoco(urdf, &stripped, &root, warnings, error) || !WriteTemporary(stripped, &temporary, error)) {
+    *error = path + ": " + *error;
+    return false;
+  }
+  char message[1000] = "";
+  MjModelPtr model(mj_loadXML(temporary.c_str(), nullptr, message, sizeof(message)));
+  std::string saved;
+  const bool loaded = model != nullptr;
+  if (loaded) {
+    saved = temporary + ".xml";
+    if (!mj_saveLastXML(saved.c_str(), model.get(), message, sizeof(message))) saved.clear();
+  }
+  ::unlink(temporary.c_str());
+  if (!loaded || saved.empty()) {
+    *error = path + ": " + OneLine(message[0] ? message : "MuJoCo could not compile the URDF", temporary, path);
+    return false;
+  }
+  std::ifstream in(saved, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  ::unlink(saved.c_str());
+  if (!FreeTheRoot(text.str(), root, mjcf, error)) {
+    *error = path + ": " + *error;
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 void InstallMujocoMessageHandlers() {
@@ -91,8 +124,14 @@ bool LoadRobotModel(const std::string& path, RobotModel* robot, std::string* err
   }
   std::ostringstream text;
   text << in.rdbuf();
+  std::string mjcf = text.str();
+  std::vector<std::string> urdf_warnings;
+  if (path.size() > 5 && path.compare(path.size() - 5, 5, ".urdf") == 0 &&
+      !CompileUrdf(path, text.str(), &mjcf, &urdf_warnings, error)) {
+    return false;
+  }
   MjcfPrepass prepass;
-  if (!PrepareMjcf(path, text.str(), &prepass, error)) {
+  if (!PrepareMjcf(path, mjcf, &prepass, error)) {
     *error = path + ": " + *error;
     return false;
   }
@@ -111,7 +150,8 @@ bool LoadRobotModel(const std::string& path, RobotModel* robot, std::string* err
   }
   // Room for the contacts of deep penetrations (MuJoCo 2.2 sizes its contact list once).
   robot->model->nconmax = std::max(robot->model->nconmax, 1000);
-  robot->warnings = prepass.Warnings();
+  robot->warnings = urdf_warnings;
+  for (const std::string& warning : prepass.Warnings()) robot->warnings.push_back(warning);
   if (message[0]) robot->warnings.push_back("MuJoCo: " + OneLine(message, temporary, path));
   const mjModel* m = robot->model.get();
   robot->floor_geom = -1;
