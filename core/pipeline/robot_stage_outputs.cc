@@ -70,6 +70,12 @@ bool RunRobotStageIfAsked(const FitRequest& request,
                           FitPipelineResult* result,
                           std::string* error) {
   if (!RobotStageApplies(request.robot, request.model_files)) return true;
+  // The per-frame IK has no basis to re-solve in: the baseline stays the scaled model's, unless
+  // the stage is asked for by name (then the error says why it cannot run).
+  if (result->options.method == Method::kSequential && request.robot.mode == RobotStageMode::kAuto) {
+    if (events.on_note) events.on_note("the robot stage needs a batch method: the per-frame IK's motion stays the scaled model's", NoteKind::kWarning);
+    return true;
+  }
   ModelFiles files = request.model_files;
   // A calibrated model is the performer's: the robot is the URDF the fit started from.
   if (!RunRobotStage(files, result->model, result->observations, result->options, result->fit, request.robot,

@@ -87,8 +87,7 @@ TEST(FitOptionTable, ValidationErrorsNameTheOptions) {
   FitRequest scaled;
   ASSERT_TRUE(SetFitOption("robust_scale_mm", "-1", "--", &scaled, &error)) << error;
   EXPECT_FALSE(scaled.IsValid(&error, "--"));
-  EXPECT_EQ(error.find("scale_m"), std::string::npos) << error;
-  EXPECT_NE(error.find("--robust_scale_mm"), std::string::npos) << error;
+  EXPECT_EQ(error, "--robust_scale_mm must be > 0");
 }
 
 }  // namespace

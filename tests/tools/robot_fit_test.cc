@@ -119,10 +119,14 @@ TEST(RobotFit, CmuClipOnH1WithoutWristsOrAnkleRollStillFits) {
   const nlohmann::json report = nlohmann::json::parse(report_file);
   EXPECT_EQ(report["limits"]["joints"].size(), 19u);
   EXPECT_LE(report["limits"]["worst_position_violation"].get<double>(), 0.5 * M_PI / 180);
-  // Every marker, including those on the wristless forearm and the one-axis ankle, has an error.
-  EXPECT_EQ(report["per_marker_rms_m"].size(), 41u);
-  EXPECT_TRUE(report["per_marker_rms_m"]["LWRB"].is_number());
-  EXPECT_LT(report["marker_rms_m"].get<double>(), 0.05);
+  // Every marker, including those on the wristless forearm and the one-axis ankle, has an error
+  // in the first (scaled) fit; the robot's own report measures its keypoints instead.
+  std::ifstream first_file(out + "/first_stage/report.json");
+  const nlohmann::json first = nlohmann::json::parse(first_file);
+  EXPECT_EQ(first["per_marker_rms_m"].size(), 41u);
+  EXPECT_TRUE(first["per_marker_rms_m"]["LWRB"].is_number());
+  EXPECT_LT(first["marker_rms_m"].get<double>(), 0.05);
+  EXPECT_TRUE(report["robot_stage"].is_object());
   std::ifstream csv(out + "/unitree.csv");
   std::string line;
   std::getline(csv, line);
