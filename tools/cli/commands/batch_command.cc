@@ -30,7 +30,7 @@
 #include "tools/cli/command.h"
 #include "tools/cli/flags.h"
 
-DEFINE_string(manifest, "", "Manifest CSV of the clips, one a row: markers (required), clip, flagfile, flags; paths relative to the manifest (README, "Libraries").");
+DEFINE_string(manifest, "", "Manifest CSV of the clips, one a row: markers (required), clip, flagfile, flags; paths relative to the manifest (README, Libraries).");
 DEFINE_string(markers_glob, "", "Instead of --manifest: the marker files matching this glob ('*' within a folder, '**' any folders, e.g. 'captures/**/*.c3d'); clip ids are their paths below the glob's fixed folders, '/' as '_'.");
 DEFINE_int32(jobs, 0, "Clips fitted at once, each a wavefit fit process; 0: as many as this process has CPUs.");
 DEFINE_bool(resume, false, "Skip clips whose outputs in --out are complete and were made with the same options and input files (report.json options_hash).");
