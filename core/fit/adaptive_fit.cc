@@ -12,6 +12,7 @@
 #include "core/fit/frame_ik.h"
 #include "core/fit/initial_guess.h"
 #include "core/fit/internal/refinement.h"
+#include "core/fit/internal/reweighting.h"
 #include "core/fit/internal/robust_weights.h"
 
 namespace wavefit::core {
@@ -19,10 +20,6 @@ namespace wavefit::core {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// Observations whose robust weight falls below this (Cauchy: residual over 3 times the scale)
-// count as outliers for the refinement rules.
-constexpr double kInlierWeight = 0.1;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -32,10 +29,6 @@ struct RoundSolve {
   SolveSummary summary;
   Eigen::SparseMatrix<double, Eigen::RowMajor> jacobian;  // when asked for
 };
-
-// The level of the projection that gives the robust weights their start (before the level shift of
-// long clips): 11 B-splines over 5 s, too coarse to follow a label swap of 0.2 s or more.
-constexpr int kWeightLevel = 3;
 
 // One round: eq. (5) over the current basis from `coefficients`, which receive the solution.
 RoundSolve SolveRound(const kinematics::Model& model,
@@ -153,96 +146,6 @@ bool StartPoses(const kinematics::Model& model,
   *ik_rms = std::move(ik.errors.per_frame_rms_m);
   return true;
 }
-
-// The robust weights of a loss applied by reweighting (internal/robust_weights.h): the solves
-// see `solved()`, and the refinement, stall, stop and best-round rules judge `judged()`, the
-// observations the loss has not discounted. Without reweighting both are the observations.
-class Reweighting {
- public:
-  Reweighting(const kinematics::Model& model,
-              const Observations& observations,
-              const FitOptions& options,
-              const Eigen::MatrixXd& start_poses,
-              double tolerance_m)
-      : model_(model),
-        observations_(observations),
-        options_(options),
-        enabled_(internal::AppliesLossByReweighting(options)),
-        tolerance_m_(tolerance_m) {
-    if (!enabled_) return;
-    noise_m_ = EstimateMarkerNoise(observations);
-    ik_weights_ = internal::RobustWeights(model,
-                                          observations,
-                                          internal::ResidualNorms(model, observations, start_poses),
-                                          options.marker_loss,
-                                          noise_m_);
-  }
-
-  // The first weights. The start basis follows a motion to within 0.08 s, and so it can follow
-  // labels swapped for half a second too, with the weights from the per-frame IK alone (robust,
-  // but a swap between markers of one body still bends it). The first weights come instead from
-  // the IK's poses projected onto the coarsest level, which cannot follow such a swap: there the
-  // swapped samples stand out. Where that basis misses fast movements, the frames are
-  // unresolved and the IK's weights hold (see Update). A Ceres solve at that level would not
-  // change the weights much: from the projection its Gauss-Newton steps overshoot, and most of a
-  // capped solve's iterations were rejected steps.
-  void Start(const basis::MultiresolutionBasis& basis,
-             const Eigen::MatrixXd& coefficients,
-             const std::vector<double>& frame_s,
-             const Eigen::MatrixXd& start_poses) {
-    if (!enabled_) return;
-    const int weight_level = std::min(kWeightLevel + internal::LevelShift(observations_.duration()),
-                                      basis.coarse_level());
-    if (options_.method == Method::kWavelet && weight_level < basis.coarse_level()) {
-      const basis::MultiresolutionBasis coarse(options_.basis.degree, weight_level, weight_level);
-      Update(coarse, InitialCoefficients(model_, coarse, frame_s, start_poses));
-    } else {
-      Update(basis, coefficients);
-    }
-  }
-
-  // The weights at the trajectory of `coefficients` over `basis`. In a frame the fit does not
-  // resolve yet (its median residual above the tolerance: a coarse early round misses fast
-  // movements by far more than the noise), a sample counts as an outlier only where the
-  // per-frame IK, robust itself and free of the basis' resolution, disagrees with it too. Where
-  // the fit resolves the frame, its own residuals decide, which also catches labels swapped for
-  // long enough that the per-frame IK followed them.
-  void Update(const basis::MultiresolutionBasis& basis, const Eigen::MatrixXd& coefficients) {
-    if (!enabled_) return;
-    const Eigen::MatrixXd q = BasisTrajectory(basis,
-                                              coefficients,
-                                              model_.dof_names(),
-                                              observations_.start_time(),
-                                              observations_.duration())
-                                  .Evaluate(observations_.times, 0);
-    const std::vector<double> norms = internal::ResidualNorms(model_, observations_, q);
-    std::vector<double> weights =
-        internal::RobustWeights(model_, observations_, norms, options_.marker_loss, noise_m_);
-    std::vector<double> frame;
-    for (int k = 0; k < observations_.num_frames(); ++k) {
-      const int begin = observations_.frame_begin[k], end = observations_.frame_begin[k + 1];
-      if (begin == end) continue;
-      frame.assign(norms.begin() + begin, norms.begin() + end);
-      std::nth_element(frame.begin(), frame.begin() + frame.size() / 2, frame.end());
-      if (frame[frame.size() / 2] <= tolerance_m_) continue;
-      for (int i = begin; i < end; ++i) weights[i] = std::max(weights[i], ik_weights_[i]);
-    }
-    internal::ApplyWeights(observations_, weights, kInlierWeight, &weighted_, &inliers_);
-  }
-
-  const Observations& solved() const { return enabled_ ? weighted_ : observations_; }
-  const Observations& judged() const { return enabled_ ? inliers_ : observations_; }
-
- private:
-  const kinematics::Model& model_;
-  const Observations& observations_;
-  const FitOptions& options_;
-  const bool enabled_;
-  const double tolerance_m_;
-  double noise_m_ = 0;
-  std::vector<double> ik_weights_;  // from the start poses
-  Observations weighted_, inliers_;
-};
 
 // The state the rounds of §3.3 carry from one to the next (basis, coefficients, weights, the
 // bookkeeping of the refinement rules, the best round) and the steps of a round; FitAdaptive
@@ -428,7 +331,7 @@ class AdaptiveFit {
   basis::MultiresolutionBasis basis_;
   Eigen::MatrixXd coefficients_;
   const double tolerance_m_;
-  Reweighting weights_;
+  internal::Reweighting weights_;
   std::set<internal::FunctionKey> banned_;  // removed once: never re-added (no oscillation)
   std::vector<bool> stalled_, refined_;
   std::vector<double> previous_rms_;
