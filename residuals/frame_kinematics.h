@@ -34,6 +34,7 @@ class FrameKinematics : public ceres::EvaluationCallback {
   void Update(bool evaluate_jacobians);
 
   int num_frames() const { return static_cast<int>(frames_.size()); }
+  int num_threads() const { return num_threads_; }
   const FrameBasis& basis(int frame) const { return frames_[frame]; }
   const Eigen::VectorXd& q(int frame) const { return q_[frame]; }
   const kinematics::ModelData& data(int frame) const { return data_[frame]; }

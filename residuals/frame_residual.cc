@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 namespace wavefit::residuals {
 
@@ -43,7 +44,21 @@ FrameCompression::FrameCompression(FrameKinematics* kinematics,
 
 void FrameCompression::PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) {
   kinematics_->PrepareForEvaluation(evaluate_jacobians, new_evaluation_point);
-  for (int k = 0; k < static_cast<int>(frames_.size()); ++k) Compress(k, evaluate_jacobians);
+  // Each frame's compression writes only its own Frame: a fixed split of the frames over the
+  // threads gives the same bytes for any thread count.
+  const int n = static_cast<int>(frames_.size());
+  const int threads = std::min(kinematics_->num_threads(), std::max(1, n / 16));
+  if (threads <= 1) {
+    for (int k = 0; k < n; ++k) Compress(k, evaluate_jacobians);
+    return;
+  }
+  std::vector<std::thread> workers;
+  for (int t = 0; t < threads; ++t) {
+    workers.emplace_back([this, n, t, threads, evaluate_jacobians] {
+      for (int k = n * t / threads; k < n * (t + 1) / threads; ++k) Compress(k, evaluate_jacobians);
+    });
+  }
+  for (std::thread& worker : workers) worker.join();
 }
 
 void FrameCompression::Compress(int k, bool with_jacobian) {

@@ -190,10 +190,15 @@ int BasisProblem::AddTerm(const residuals::ResidualTerm& term) {
 void BasisProblem::Solve(const ceres::Solver::Options& solver, SolveSummary* summary) {
   Impl& p = *impl_;
   ceres::Solver::Options options = solver;
-  options.num_threads = p.options.num_threads;
+  // Ceres' threads would sum the cost and gradient of the residual blocks in an order that
+  // depends on their scheduling, and the trust region's radius follows the cost's last bits: the
+  // trajectory would change with the thread count. The per-frame work (kinematics, compression)
+  // runs on num_threads in the evaluation callback instead, split the same way every time.
+  options.num_threads = 1;
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(options, p.problem.get(), &ceres_summary);
   VLOG(1) << ceres_summary.FullReport();
+  summary->initial_cost = ceres_summary.initial_cost;
   summary->cost = ceres_summary.final_cost;
   summary->iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
   summary->seconds = ceres_summary.total_time_in_seconds;

@@ -49,10 +49,13 @@ struct BasisProblemOptions {
   bool group_frames = true;
   RobustLossOptions marker_loss;
   bool lift_complete_levels = true;
-  int num_threads = 1;  ///< Of the kinematics cache and of Ceres.
+  /// Of the per-frame kinematics and compression; Ceres itself runs on one thread, so that the
+  /// solution does not depend on the count.
+  int num_threads = 1;
 };
 
 struct SolveSummary {
+  double initial_cost = 0;  ///< Ceres' cost at the start.
   double cost = 0;  ///< Ceres' final cost (1/2 sum of squares, every residual).
   int iterations = 0;
   double seconds = 0;
@@ -85,7 +88,7 @@ class BasisProblem {
   /// @returns what the term's AddTo returns.
   int AddTerm(const residuals::ResidualTerm& term);
 
-  /// Solves from the current coefficients (num_threads of the options replace the solver's).
+  /// Solves from the current coefficients (on one Ceres thread, whatever the solver's say).
   void Solve(const ceres::Solver::Options& solver, SolveSummary* summary);
 
   /// The coefficients in the basis given (converted back when lifted).
