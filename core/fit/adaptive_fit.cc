@@ -11,6 +11,7 @@
 #include "core/fit/fit_errors.h"
 #include "core/fit/frame_ik.h"
 #include "core/fit/initial_guess.h"
+#include "core/fit/internal/gain_prediction.h"
 #include "core/fit/internal/refinement.h"
 #include "core/fit/internal/reweighting.h"
 #include "core/fit/internal/robust_weights.h"
@@ -20,6 +21,10 @@ namespace wavefit::core {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// A frame fitted within this factor of the per-frame IK's marker RMS has nothing left for finer
+// wavelets to gain: the rest is the model's error (or noise the IK follows).
+constexpr double kIkMargin = 1.1;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -90,7 +95,7 @@ int RefineOnInitialGuess(const kinematics::Model& model,
     VLOG(1) << "initial guess on " << basis->num_active() << " functions: marker RMS "
             << guess.marker_rms_m * 1e3 << " mm";
     for (int k = 0; k < observations.num_frames(); ++k) {
-      poor[k] = guess.per_frame_rms_m[k] > std::max(tolerance_m, 1.1 * ik_rms[k]);
+      poor[k] = guess.per_frame_rms_m[k] > std::max(tolerance_m, kIkMargin * ik_rms[k]);
     }
     const int round_added = internal::AddWaveletsWherePoor(poor, banned, frame_s, basis, &refined);
     if (round_added == 0) return added;
@@ -222,7 +227,7 @@ class AdaptiveFit {
   // The round's errors over the observations the rules judge.
   FitErrors Judge() const { return ComputeFitErrors(model_, weights_.judged(), CurrentTrajectory()); }
 
-  // The round's RoundSummary, to on_round and the result; the changes it reports are cleared.
+  // The round's RoundSummary, to the result; the changes it reports are cleared.
   void Record(int round, const FitErrors& errors, double seconds) {
     RoundSummary summary;
     summary.round = round;
@@ -230,14 +235,20 @@ class AdaptiveFit {
     summary.num_functions = basis_.num_active();
     summary.added = added_;
     summary.removed = removed_;
+    summary.initial_cost = last_solve_.initial_cost;
     summary.cost = last_solve_.cost;
     summary.marker_rms_m = errors.marker_rms_m;
     summary.seconds = seconds;
     summary.iterations = last_solve_.iterations;
     summary.termination = last_solve_.termination;
-    if (options_.on_round) options_.on_round(summary);
     result_->rounds.push_back(std::move(summary));
     added_ = removed_ = 0;
+  }
+
+  // The round, with why the loop stops after it (empty: it goes on), to on_round.
+  void Announce(int round, const std::string& stop) {
+    result_->rounds[round].stop = stop;
+    if (options_.on_round) options_.on_round(result_->rounds[round]);
   }
 
   // Keep the best: the converged round with the lowest marker RMS. A last round that removed
@@ -256,10 +267,24 @@ class AdaptiveFit {
     if (options_.compute_jacobian) best_.jacobian = last_jacobian_;
   }
 
-  // Stable: the last change of the active set bought less than 1 % of marker RMS.
-  bool Stable(int round) const {
-    return round >= 1 && result_->rounds[round - 1].marker_rms_m - result_->rounds[round].marker_rms_m <
-                             0.01 * result_->rounds[round - 1].marker_rms_m;
+  // Why the loop stops after converged round `round`, empty when it goes on.
+  std::string StopReason(int round) const {
+    if (round + 1 >= max_rounds()) return kStopMaxRounds;
+    const std::vector<RoundSummary>& rounds = result_->rounds;
+    // The last change of the active set bought less than 1 % of marker RMS.
+    if (round >= 1 && rounds[round - 1].marker_rms_m - rounds[round].marker_rms_m <
+                          0.01 * rounds[round - 1].marker_rms_m) {
+      return kStopStable;
+    }
+    // The round's added functions lowered the cost by less than min_gain per doubling: what is
+    // left is model error, which finer wavelets follow at several times the cost of a solve.
+    const RoundSummary& r = rounds[round];
+    const int before = r.num_functions - r.added + r.removed;
+    if (options_.refinement.min_gain > 0 && r.added > 0 && r.initial_cost > 0 &&
+        (r.initial_cost - r.cost) / r.initial_cost * before < options_.refinement.min_gain * r.added) {
+      return kStopLowGain;
+    }
+    return "";
   }
 
   // Intervals refined last round that did not improve enough stay at their resolution.
@@ -283,16 +308,47 @@ class AdaptiveFit {
   }
 
   // Refine: the next finer wavelets centred where the fit is poor (and not stalled), starting
-  // at zero. @returns the number added.
+  // at zero. Poor is above the tolerance and, with the per-frame IK's errors at hand, above the
+  // IK's error by kIkMargin: no trajectory fits a frame better than the IK, so on a real
+  // capture, where model error and soft tissue keep every frame centimetres above the noise,
+  // only the frames the trajectory misses by more than the model does can gain from finer
+  // wavelets. (The IK's error plus the tolerance instead marked fewer frames at the noise
+  // floor, where the IK fits some of the noise: the bench's fast movements ended 3.6 % worse.)
+  // @returns the number added.
   int Refine(const FitErrors& errors) {
     const std::vector<basis::FunctionId> old_active = basis_.active();
     std::vector<bool> poor(observations_.num_frames());
     for (int k = 0; k < observations_.num_frames(); ++k) {
-      poor[k] = errors.per_frame_rms_m[k] > tolerance_m_ && !stalled_[k];
+      const double floor = ik_rms_.empty() ? 0.0 : kIkMargin * ik_rms_[k];
+      poor[k] = errors.per_frame_rms_m[k] > std::max(tolerance_m_, floor) && !stalled_[k];
     }
-    added_ = internal::AddWaveletsWherePoor(poor, banned_, frame_s_, &basis_, &refined_);
+    basis::MultiresolutionBasis proposed = basis_;
+    internal::AddWaveletsWherePoor(poor, banned_, frame_s_, &proposed, &refined_);
+    std::vector<basis::FunctionId> candidates;
+    for (const basis::FunctionId& id : proposed.active()) {
+      if (id.is_wavelet && basis_.ActiveIndex(id.level, id.index) < 0) candidates.push_back(id);
+    }
+    added_ = 0;
+    for (const basis::FunctionId& id : Paying(candidates)) added_ += basis_.AddWavelet(id.level, id.index);
+    if (added_ > 0) added_ += internal::CompleteLevels(banned_, &basis_);
     if (added_ > 0) coefficients_ = internal::Remap(old_active, coefficients_, basis_);
     return added_;
+  }
+
+  // The candidates that pay: predicted to lower the cost by at least min_gain times its share
+  // per active function, the stop rule's measure (StopReason) for one wavelet before the solve.
+  std::vector<basis::FunctionId> Paying(const std::vector<basis::FunctionId>& candidates) const {
+    if (!(options_.refinement.min_gain > 0) || candidates.empty()) return candidates;
+    const Eigen::MatrixXd q = CurrentTrajectory().Evaluate(observations_.times, 0);
+    const internal::WaveletGains gains =
+        internal::PredictWaveletGains(model_, weights_.solved(), q, frame_s_, basis_, candidates);
+    std::vector<basis::FunctionId> paying;
+    for (const internal::CandidateGain& gain : gains.candidates) {
+      if (gain.predicted * basis_.num_active() >= options_.refinement.min_gain * gains.cost) {
+        paying.push_back(gain.id);
+      }
+    }
+    return paying;
   }
 
   // The answer: the best round's solution when the last ended more than 1 % worse.
@@ -391,17 +447,22 @@ bool FitAdaptive(const kinematics::Model& model,
     // there, but the stop, stall and removal rules, which compare converged fits, wait for a
     // converged round. With nothing to add the same basis is solved again without the cap, and
     // the rules judge that solve. (The last round is never capped.)
+    std::string stop;
     if (!converged) {
       uncapped = fit.Refine(errors) == 0;
-      continue;
+    } else {
+      uncapped = false;
+      fit.KeepIfBest(round);
+      stop = fit.StopReason(round);
+      if (stop.empty()) {
+        fit.MarkStalled(errors);
+        const int removed = fit.Remove();
+        const int added = fit.Refine(errors);
+        if (added == 0 && removed == 0) stop = kStopNoChange;
+      }
     }
-    uncapped = false;
-    fit.KeepIfBest(round);
-    if (round + 1 >= max_rounds || fit.Stable(round)) break;
-    fit.MarkStalled(errors);
-    const int removed = fit.Remove();
-    const int added = fit.Refine(errors);
-    if (added == 0 && removed == 0) break;
+    fit.Announce(round, stop);
+    if (!stop.empty()) break;
   }
   fit.Finish();
   return true;

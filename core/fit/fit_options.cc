@@ -194,6 +194,7 @@ bool RefinementOptions::IsValid(std::string* error) const {
   if (!(min_improvement >= 0 && min_improvement < 1))
     return Fail(error, "min_improvement must be in [0, 1)");
   if (max_rounds < 1) return Fail(error, "max_rounds must be >= 1");
+  if (!(min_gain >= 0 && min_gain < 1)) return Fail(error, "min_gain must be in [0, 1)");
   if (round_iterations < 0) return Fail(error, "round_iterations must be >= 0");
   return true;
 }

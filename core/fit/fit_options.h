@@ -122,6 +122,14 @@ struct RefinementOptions {
   /// refined again: the remaining error is model error, not missing resolution (paper §4).
   double min_improvement = 0.1;
   int max_rounds = 12;
+  /// What a wavelet must buy to be added, and a round to go on: a candidate is added when its
+  /// predicted cost reduction (core/fit/internal/gain_prediction.h) is at least this fraction of
+  /// the cost of the frames it spans, and the loop stops when a round lowered the cost by less
+  /// than this fraction per doubling of the functions ((dC / C) / (added / functions before)).
+  /// On real captures model error keeps the cost far above the noise, and finer wavelets buy a
+  /// few per cent of it at several times the solve's cost. 0: the paper's rule (every poor frame
+  /// is refined, until a round gains less than 1 %).
+  double min_gain = 0.1;
   /// Ceres iterations of a round's solve on the coarse B-splines alone or with one wavelet level;
   /// 0: no cap. Such rounds only have to show where resolution is missing, and a basis too
   /// coarse for the motion converges slowly to a fit that is discarded anyway. A round stopped by
@@ -160,7 +168,9 @@ struct SolverOptions {
 
   /// Ceres settings of every solve (trust region, linear solver, tolerances, iterations).
   ceres::Solver::Options ceres;
-  int num_threads = 1;  ///< For the kinematics cache and Ceres.
+  /// Threads: of a windowed fit's windows, or within one window of its per-frame kinematics and
+  /// compression (Ceres itself on one, so that no output depends on the count).
+  int num_threads = 1;
   BlockLayout block_layout = BlockLayout::kChain;
   /// Give Ceres each frame's markers compressed to one residual per chain (FrameResidual: the
   /// same cost, gradient and Gauss-Newton matrix, fewer rows) instead of one per observation.

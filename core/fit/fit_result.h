@@ -21,6 +21,9 @@ struct RoundSummary {
   int num_functions = 0;
   int added = 0;    ///< Wavelets added before this round's solve.
   int removed = 0;  ///< Wavelets removed before this round's solve.
+  /// Ceres' cost at the start of the round's solve: the last round's solution with the new
+  /// wavelets at zero (under this round's weights).
+  double initial_cost = 0;
   double cost = 0;  ///< Ceres' final cost (1/2 sum of squares, incl. the prior).
   /// With a reweighted robust loss, over the observations it counts as inliers (what the
   /// refinement, stop and best-round rules judge); else over every observation.
@@ -28,7 +31,19 @@ struct RoundSummary {
   double seconds = 0;
   int iterations = 0;
   std::string termination;
+  /// Why the adaptive loop stopped after this round (one of the kStop* codes below); empty for
+  /// every round but the last.
+  std::string stop;
 };
+
+/// The reached RefinementOptions::max_rounds.
+inline constexpr char kStopMaxRounds[] = "max_rounds";
+/// The round's marker RMS is within 1 % of the last converged round's.
+inline constexpr char kStopStable[] = "stable";
+/// No wavelet to add (no frame poor, or none left there) and none to remove.
+inline constexpr char kStopNoChange[] = "no_change";
+/// The round's cost reduction per added function is under RefinementOptions::min_gain.
+inline constexpr char kStopLowGain[] = "low_gain";
 
 struct FitResult {
   std::shared_ptr<const Trajectory> trajectory;

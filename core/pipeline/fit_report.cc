@@ -318,6 +318,7 @@ nlohmann::json RoundsJson(const std::vector<RoundSummary>& rounds) {
                     {"iterations", round.iterations},
                     {"termination", round.termination},
                     {"seconds", round.seconds}});
+    if (!round.stop.empty()) json.back()["stop"] = round.stop;
   }
   return json;
 }

@@ -89,6 +89,8 @@ std::vector<OptionSpec> LoopAndLossOptions() {
              "refinement.min_improvement", [](FitRequest& r) -> double& { return r.fit.refinement.min_improvement; }),
       Int("max_rounds", "Maximum rounds of the adaptive loop.", "refinement.max_rounds",
           [](FitRequest& r) -> int& { return r.fit.refinement.max_rounds; }),
+      Double("min_gain", "", "Wavelet method: add a wavelet only where it is predicted to lower the cost of the frames it spans by this fraction, and stop when a round lowered the cost by less than this per doubling of the functions; 0: refine every poor frame.",
+             "refinement.min_gain", [](FitRequest& r) -> double& { return r.fit.refinement.min_gain; }),
       Int("round_iterations", "Wavelet method: Ceres iterations per round while the active set changes (0: no cap); a last capped round is re-solved to convergence.",
           "refinement.round_iterations", [](FitRequest& r) -> int& { return r.fit.refinement.round_iterations; }),
       Bool("refine_initial_guess", "Wavelet method: refine the basis on the projected sequential guess before the first solve (fewer rounds on clean captures; less robust under heavy occlusion).",

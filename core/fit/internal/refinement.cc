@@ -66,6 +66,21 @@ int AddWaveletsWherePoor(const std::vector<bool>& poor,
   return added;
 }
 
+int CompleteLevels(const std::set<FunctionKey>& banned, basis::MultiresolutionBasis* basis) {
+  const std::vector<int> counts = FunctionsPerLevel(*basis);
+  int added = 0;
+  for (size_t i = 1; i < counts.size(); ++i) {
+    const int level = basis->coarse_level() + static_cast<int>(i) - 1;
+    const int size = 1 << level;  // wavelets of level j
+    if (counts[i] == size || 2 * counts[i] < size) continue;
+    bool any_banned = false;
+    for (int index = 0; index < size && !any_banned; ++index) any_banned = banned.count({true, level, index}) > 0;
+    if (any_banned) continue;
+    added += basis->AddLevel(level);
+  }
+  return added;
+}
+
 // The IK floor: a level too coarse for a periodic motion (a running stride) gains nothing until a
 // finer one resolves it, so a frame far worse than the IK's is missing resolution, not stalled.
 void MarkStalled(const std::vector<double>& per_frame_rms,

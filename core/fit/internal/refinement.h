@@ -35,6 +35,12 @@ int AddWaveletsWherePoor(const std::vector<bool>& poor,
                          basis::MultiresolutionBasis* basis,
                          std::vector<bool>* refined);
 
+/// Activates the rest of every wavelet level at least half active and with no banned wavelet:
+/// a complete level costs the solve nothing per frame (it is solved as the B-splines of the next
+/// level, basis/lifting.h), while a partly active one adds about 2m + 1 functions to each frame
+/// it covers. @returns the number added.
+int CompleteLevels(const std::set<FunctionKey>& banned, basis::MultiresolutionBasis* basis);
+
 /// Marks `stalled` the frames refined last round whose error fell by less than
 /// `min_improvement` (paper §4: the remaining error is model error). With the per-frame IK's
 /// errors at hand (`floor`, empty otherwise), a frame fitted more than twice as badly as the

@@ -48,9 +48,10 @@ bool TermsFromFlags(core::FitOptions* options, std::string* error) {
 void PrintRound(const core::RoundSummary& round) {
   std::string levels;
   for (int count : round.functions_per_level) levels += (levels.empty() ? "" : "+") + std::to_string(count);
-  std::fprintf(stderr, "round %d: functions %d (%s), +%d -%d, cost %.6g, marker RMS %.2f mm, %d iterations, %.2f s\n",
+  const std::string stop = round.stop.empty() ? "" : ", stop: " + round.stop;
+  std::fprintf(stderr, "round %d: functions %d (%s), +%d -%d, cost %.6g, marker RMS %.2f mm, %d iterations, %.2f s%s\n",
                round.round, round.num_functions, levels.c_str(), round.added, round.removed, round.cost,
-               round.marker_rms_m * 1e3, round.iterations, round.seconds);
+               round.marker_rms_m * 1e3, round.iterations, round.seconds, stop.c_str());
 }
 
 void PrintWindow(const core::WindowSummary& window, int num_windows, double seconds_left) {
