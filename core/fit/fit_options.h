@@ -129,7 +129,7 @@ struct RefinementOptions {
   /// On real captures model error keeps the cost far above the noise, and finer wavelets buy a
   /// few per cent of it at several times the solve's cost. 0: the paper's rule (every poor frame
   /// is refined, until a round gains less than 1 %).
-  double min_gain = 0.1;
+  double min_gain = 0.05;
   /// Ceres iterations of a round's solve on the coarse B-splines alone or with one wavelet level;
   /// 0: no cap. Such rounds only have to show where resolution is missing, and a basis too
   /// coarse for the motion converges slowly to a fit that is discarded anyway. A round stopped by

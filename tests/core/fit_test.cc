@@ -13,6 +13,7 @@
 #include "core/io/marker_data.h"
 #include "core/io/marker_matching.h"
 #include "core/synth/synth.h"
+#include "kinematics/scaling.h"
 #include "kinematics/urdf_loader.h"
 #include "tests/core/fit_test_support.h"
 #include "tests/test_paths.h"
@@ -306,6 +307,78 @@ TEST(FitTrajectory, AddedWaveletsConcentrateOnTheFastMovement) {
   }
   ASSERT_GT(fine, 0);
   EXPECT_GT(near, 0.6 * fine) << near << " of " << fine << " fine wavelets near the bump at " << start << " s";
+}
+
+// A performer whose bones are all 10 % longer than the subject's: every frame stays centimetres
+// above the noise whatever the trajectory, so finer wavelets would chase model error.
+TEST(FitTrajectory, ModelErrorStopsTheLoopAfterAtMostOneRoundThatAddsWavelets) {
+  const kinematics::Model truth = Performer();
+  const SynthCapture capture = NoisyCapture(truth);
+  kinematics::Model model = Performer();
+  std::string error;
+  ASSERT_TRUE(kinematics::ScaleJointOffsets(std::vector<double>(model.num_joints(), 1.1), &model, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  for (InitialGuess guess : {InitialGuess::kSequential, InitialGuess::kRigid}) {
+    FitOptions options;
+    options.initial_guess = guess;
+    const FitResult result = Fit(model, observations, options);
+    int adding = 0;
+    for (const RoundSummary& round : result.rounds) adding += round.added > 0;
+    EXPECT_LE(adding, 1) << InitialGuessName(guess);
+    EXPECT_GT(result.rounds.back().marker_rms_m, 0.005) << "the model error should show";
+    EXPECT_FALSE(result.rounds.back().stop.empty()) << InitialGuessName(guess);
+    for (size_t r = 0; r + 1 < result.rounds.size(); ++r) EXPECT_TRUE(result.rounds[r].stop.empty()) << r;
+  }
+}
+
+// The paper's rule where it earns its cost: a fast movement the start basis cannot follow.
+TEST(FitTrajectory, AFastMovementStillGetsTheWaveletsThatLowerItsJointError) {
+  const kinematics::Model model = Performer();
+  SynthOptions synth;
+  synth.duration_s = 4;
+  synth.rate_hz = 60;
+  synth.bandwidth_hz = 0.25;
+  synth.fast_movements = 1;
+  synth.fast_duration_s = 0.25;
+  synth.noise_mm = 0.5;
+  synth.seed = 12;
+  SynthCapture capture;
+  std::string error;
+  ASSERT_TRUE(SynthesizeCapture(model, synth, &capture, &error)) << error;
+  const Observations observations = ObservationsOf(model, capture.markers);
+  const FitResult adaptive = Fit(model, observations, FitOptions());
+  FitOptions start_only;
+  start_only.refinement.max_rounds = 1;
+  const FitResult start = Fit(model, observations, start_only);
+  int added = 0;
+  for (const RoundSummary& round : adaptive.rounds) added += round.added;
+  // The paper's rule: every poor frame refined until a round gains less than 1 %.
+  FitOptions paper;
+  paper.refinement.min_gain = 0;
+  const FitResult every = Fit(model, observations, paper);
+  EXPECT_GT(added, 0);
+  EXPECT_LT(JointRmsDeg(adaptive, capture), 0.97 * JointRmsDeg(start, capture));
+  EXPECT_LT(JointRmsDeg(adaptive, capture), 1.02 * JointRmsDeg(every, capture));
+}
+
+// Threads split the per-frame work in a fixed way and Ceres sums on one: the same bytes.
+TEST(FitTrajectory, TheThreadCountChangesNoOutput) {
+  const kinematics::Model model = Performer();
+  const SynthCapture capture = NoisyCapture(model);
+  const Observations observations = ObservationsOf(model, capture.markers);
+  FitOptions one;
+  one.terms = DefaultTerms();
+  FitOptions two = one;
+  two.solver.num_threads = 2;
+  const FitResult a = Fit(model, observations, one);
+  const FitResult b = Fit(model, observations, two);
+  ASSERT_EQ(a.rounds.size(), b.rounds.size());
+  for (size_t r = 0; r < a.rounds.size(); ++r) {
+    EXPECT_EQ(a.rounds[r].cost, b.rounds[r].cost) << r;
+    EXPECT_EQ(a.rounds[r].iterations, b.rounds[r].iterations) << r;
+  }
+  EXPECT_EQ(dynamic_cast<const BasisTrajectory&>(*a.trajectory).coefficients(),
+            dynamic_cast<const BasisTrajectory&>(*b.trajectory).coefficients());
 }
 
 TEST(FitTrajectory, TwoRunsGiveIdenticalOutput) {

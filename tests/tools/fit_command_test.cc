@@ -163,6 +163,38 @@ TEST(FitCommand, WarnsWhenTheModelIsScaledAwayFromTheCapture) {
   EXPECT_EQ(same.output.find("marker distances differ"), std::string::npos) << same.output;
 }
 
+// A model 10 % too large for the capture: the loop stops on model error and says why.
+TEST(FitCommand, ReportSaysWhyTheLoopStopped) {
+  const std::string out = ::testing::TempDir() + "fit_stop";
+  const auto result = RunWavefit("fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --scale=1.1");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find(", stop: "), std::string::npos) << result.output;
+  std::ifstream report_file(out + "/report.json");
+  const auto rounds = nlohmann::json::parse(report_file)["rounds"];
+  ASSERT_GE(rounds.size(), 1u);
+  int adding = 0;
+  for (const auto& round : rounds) adding += round["added"].get<int>() > 0;
+  EXPECT_LE(adding, 1);
+  ASSERT_TRUE(rounds.back().contains("stop"));
+  EXPECT_FALSE(rounds.back()["stop"].get<std::string>().empty());
+}
+
+TEST(FitCommand, TwoThreadsWriteTheSameTrajectoryBytes) {
+  const std::string one = ::testing::TempDir() + "fit_threads1", two = ::testing::TempDir() + "fit_threads2";
+  for (const auto& [out, threads] : {std::pair<std::string, int>{one, 1}, {two, 2}}) {
+    const auto result = RunWavefit("fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out +
+                                   " --num_threads=" + std::to_string(threads));
+    ASSERT_EQ(result.exit_code, 0) << result.output;
+  }
+  for (const char* name : {"trajectory.csv", "coefficients.json", "markers_fit.trc"}) {
+    std::ifstream a(one + "/" + name), b(two + "/" + name);
+    const std::string text_a((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+    const std::string text_b((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+    EXPECT_FALSE(text_a.empty()) << name;
+    EXPECT_TRUE(text_a == text_b) << name;
+  }
+}
+
 TEST(FitCommand, ReportsDataQualityAndWritesTheCleanedCapture) {
   const std::string dir = ::testing::TempDir() + "fit_command_corrupted";
   const auto synth = RunWavefit("synth " + kModel + " --duration=2 --noise_mm=0.5 --label_swaps=2 --swap_s=0.3 "

@@ -17,8 +17,9 @@ namespace wavefit::core::internal {
 
 class Reweighting {
  public:
-  /// Everything passed by reference must outlive the object. `start_poses` (frames x DOFs) give
-  /// the weights that hold where a round does not resolve a frame yet.
+  /// Everything passed by reference must outlive the object. `start_poses` (frames x DOFs, or
+  /// frames x 6 from the rigid start, joints at zero) give the weights that hold where a round
+  /// does not resolve a frame yet.
   Reweighting(const kinematics::Model& model,
               const Observations& observations,
               const FitOptions& options,
