@@ -77,7 +77,8 @@ Point LambdaCriterionModel::Evaluate(double lambda) {
     if (held_out_) {
       const LinearizedFit::Fold& fold = fit_.folds[f];
       const Eigen::VectorXd delta = -factor_.solve(gradient - fold.gradient);
-      point.criterion += fold.squared_residual + 2 * fold.gradient.dot(delta) + delta.dot(fold.hessian * delta);
+      point.criterion +=
+          fold.squared_residual + 2 * fold.gradient.dot(delta) + delta.dot(fold.hessian * delta);
     } else {
       EvaluateGcv(lambda, gradient, &point);
     }
@@ -91,7 +92,8 @@ Eigen::VectorXd LambdaCriterionModel::FullStep(double lambda) {
   return factor_.solve(gradient_base_ + lambda * omega_c_);
 }
 
-Eigen::SparseMatrix<double> LambdaCriterionModel::Aligned(const Eigen::SparseMatrix<double>& m) const {
+Eigen::SparseMatrix<double> LambdaCriterionModel::Aligned(
+    const Eigen::SparseMatrix<double>& m) const {
   Eigen::SparseMatrix<double> out = m + 0.0 * pattern_;
   CHECK_EQ(out.nonZeros(), pattern_.nonZeros()) << "a part outside the pattern of H";
   return out;
@@ -105,24 +107,33 @@ bool LambdaCriterionModel::Factorize(const Eigen::SparseMatrix<double>& base, do
   return factor_.info() == Eigen::Success;
 }
 
-void LambdaCriterionModel::EvaluateGcv(double lambda, const Eigen::VectorXd& gradient, Point* point) {
+void LambdaCriterionModel::EvaluateGcv(double lambda,
+                                       const Eigen::VectorXd& gradient,
+                                       Point* point) {
   const double n = fit_.num_data;
   point->step = factor_.solve(gradient);
-  point->rss = SquaredError(model_, observations_, fit_.TrajectoryOf(fit_.c - point->step, model_.dof_names()),
+  point->rss = SquaredError(model_,
+                            observations_,
+                            fit_.TrajectoryOf(fit_.c - point->step, model_.dof_names()),
                             fit_.weights);
   // The step's size in the joints (the basis is linear in the coefficients) and at the
   // markers (its Gauss-Newton image, J_d step).
-  const Eigen::MatrixXd dq = fit_.TrajectoryOf(point->step, model_.dof_names()).Evaluate(observations_.times, 0);
+  const Eigen::MatrixXd dq =
+      fit_.TrajectoryOf(point->step, model_.dof_names()).Evaluate(observations_.times, 0);
   const int joints = static_cast<int>(dq.cols()) - 6;
-  if (joints > 0) point->joint_change = std::sqrt(dq.rightCols(joints).squaredNorm() / dq.rows() / joints);
-  point->marker_change = std::sqrt(std::max(point->step.dot(fit_.data_hessian * point->step), 0.0) / n);
+  if (joints > 0)
+    point->joint_change = std::sqrt(dq.rightCols(joints).squaredNorm() / dq.rows() / joints);
+  point->marker_change =
+      std::sqrt(std::max(point->step.dot(fit_.data_hessian * point->step), 0.0) / n);
   // Hutchinson: tr(H^-1 A) ~ mean over probes z of z^T H^-1 A z (H symmetric).
   point->trace = (factor_.solve(probes_).cwiseProduct(data_probes_)).sum() / auto_options_.probes;
   const double left = n - auto_options_.trace_factor * point->trace;
-  point->criterion = left > 0 ? n * point->rss / (left * left) : std::numeric_limits<double>::infinity();
-  point->admissible = !(auto_options_.max_joint_per_marker > 0) ||
-                      std::abs(lambda / options_.prior.lambda - 1) < 1e-9 ||
-                      point->joint_change <= auto_options_.max_joint_per_marker * point->marker_change;
+  point->criterion =
+      left > 0 ? n * point->rss / (left * left) : std::numeric_limits<double>::infinity();
+  point->admissible =
+      !(auto_options_.max_joint_per_marker > 0) ||
+      std::abs(lambda / options_.prior.lambda - 1) < 1e-9 ||
+      point->joint_change <= auto_options_.max_joint_per_marker * point->marker_change;
 }
 
 LambdaSearch::LambdaSearch(LambdaCriterionModel* criterion, const AutoLambdaOptions& auto_options)
@@ -177,11 +188,14 @@ void LambdaSearch::Refine(LambdaRefinement refinement) {
 }
 
 void LambdaSearch::Sort() {
-  std::sort(points_.begin(), points_.end(), [](const Point& a, const Point& b) { return a.lambda < b.lambda; });
+  std::sort(points_.begin(), points_.end(), [](const Point& a, const Point& b) {
+    return a.lambda < b.lambda;
+  });
 }
 
 const Point& LambdaSearch::Best() const {
-  const bool any = std::any_of(points_.begin(), points_.end(), [](const Point& p) { return p.admissible; });
+  const bool any =
+      std::any_of(points_.begin(), points_.end(), [](const Point& p) { return p.admissible; });
   return *std::min_element(points_.begin(), points_.end(), [&](const Point& a, const Point& b) {
     const bool a_in = a.admissible || !any, b_in = b.admissible || !any;
     if (a_in != b_in) return a_in;

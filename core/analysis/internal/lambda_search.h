@@ -93,7 +93,9 @@ class LambdaSearch {
 
  private:
   void Evaluate(double lambda) { points_.push_back(criterion_->Evaluate(lambda)); }
-  bool Inside(double log_lambda) const { return log_lambda > low_ - 1e-9 && log_lambda < high_ + 1e-9; }
+  bool Inside(double log_lambda) const {
+    return log_lambda > low_ - 1e-9 && log_lambda < high_ + 1e-9;
+  }
   const Point* Find(double log_lambda) const;
 
   LambdaCriterionModel* const criterion_;

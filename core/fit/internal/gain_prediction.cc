@@ -47,8 +47,9 @@ WaveletGains PredictWaveletGains(const kinematics::Model& model,
     kinematics::ForwardKinematics(model, q_k, &data);
     for (int i = begin; i < end; ++i) {
       const double w = model.markers()[observations.list[i].marker].weight;
-      result.cost += 0.5 * w * w * observations.list[i].weight *
-                     (data.p_WM[observations.list[i].marker] - observations.list[i].y_W).squaredNorm();
+      result.cost +=
+          0.5 * w * w * observations.list[i].weight *
+          (data.p_WM[observations.list[i].marker] - observations.list[i].y_W).squaredNorm();
     }
     if (!spanned) continue;
     kinematics::MarkerJacobians(model, q_k, &data);
@@ -56,13 +57,15 @@ WaveletGains PredictWaveletGains(const kinematics::Model& model,
     H_k.setZero();
     for (int i = begin; i < end; ++i) {
       const Observation& o = observations.list[i];
-      const double w2 = model.markers()[o.marker].weight * model.markers()[o.marker].weight * o.weight;
+      const double w2 =
+          model.markers()[o.marker].weight * model.markers()[o.marker].weight * o.weight;
       const Eigen::Vector3d e = data.p_WM[o.marker] - o.y_W;
       const auto& J = data.J_pWM_q[o.marker];
       const std::vector<int>& dofs = model.marker_dofs(o.marker);
       for (size_t a = 0; a < dofs.size(); ++a) {
         g_k[dofs[a]] += w2 * J.col(a).dot(e);
-        for (size_t b = 0; b < dofs.size(); ++b) H_k(dofs[a], dofs[b]) += w2 * J.col(a).dot(J.col(b));
+        for (size_t b = 0; b < dofs.size(); ++b)
+          H_k(dofs[a], dofs[b]) += w2 * J.col(a).dot(J.col(b));
       }
     }
     for (size_t i = 0; i < functions.size(); ++i) {

@@ -37,8 +37,11 @@ Reweighting::Reweighting(const kinematics::Model& model,
   // The rigid start gives the floating base alone: its joints are at zero.
   Eigen::MatrixXd poses = Eigen::MatrixXd::Zero(start_poses.rows(), model.num_dofs());
   poses.leftCols(start_poses.cols()) = start_poses;
-  ik_weights_ = RobustWeights(
-      model, observations, ResidualNorms(model, observations, poses), options.marker_loss, noise_m_);
+  ik_weights_ = RobustWeights(model,
+                              observations,
+                              ResidualNorms(model, observations, poses),
+                              options.marker_loss,
+                              noise_m_);
 }
 
 // The start basis follows a motion to within 0.08 s, and so it can follow labels swapped for half
