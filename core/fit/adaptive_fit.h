@@ -4,8 +4,12 @@
 // coarse B-splines and semiorthogonal wavelets; Method::kBSpline is its one-round case over a
 // fixed B-spline level. Each round is one BasisProblem (core/fit/basis_problem.h) solved from the
 // last round's coefficients; between rounds, wavelets whose coefficients are all small are
-// removed (never re-added) and the next finer wavelets are added where a frame's marker RMS is
-// above the tolerance, until a round gains less than 1 %, nothing changes, or max_rounds.
+// removed (never re-added) and the next finer wavelets are considered where a frame's marker RMS
+// is above the tolerance and above 1.1 times the per-frame IK's (the model's own error). Of
+// those, the ones predicted to pay are added (RefinementOptions::min_gain), a level at least half
+// active is completed; the loop stops when a round gains less than 1 % in marker RMS or less
+// than min_gain in cost per doubling of the functions, nothing changes, or max_rounds
+// (RoundSummary::stop says which).
 
 #include <Eigen/Core>
 #include <string>
