@@ -11,7 +11,9 @@
 #include "core/fit/fit_errors.h"
 #include "core/fit/frame_ik.h"
 #include "core/fit/initial_guess.h"
+#include "core/fit/internal/gain_prediction.h"
 #include "core/fit/internal/refinement.h"
+#include "core/fit/internal/reweighting.h"
 #include "core/fit/internal/robust_weights.h"
 
 namespace wavefit::core {
@@ -20,9 +22,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Observations whose robust weight falls below this (Cauchy: residual over 3 times the scale)
-// count as outliers for the refinement rules.
-constexpr double kInlierWeight = 0.1;
+// A frame fitted within this factor of the per-frame IK's marker RMS has nothing left for finer
+// wavelets to gain: the rest is the model's error (or noise the IK follows).
+constexpr double kIkMargin = 1.1;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -32,10 +34,6 @@ struct RoundSolve {
   SolveSummary summary;
   Eigen::SparseMatrix<double, Eigen::RowMajor> jacobian;  // when asked for
 };
-
-// The level of the projection that gives the robust weights their start (before the level shift of
-// long clips): 11 B-splines over 5 s, too coarse to follow a label swap of 0.2 s or more.
-constexpr int kWeightLevel = 3;
 
 // One round: eq. (5) over the current basis from `coefficients`, which receive the solution.
 RoundSolve SolveRound(const kinematics::Model& model,
@@ -97,7 +95,7 @@ int RefineOnInitialGuess(const kinematics::Model& model,
     VLOG(1) << "initial guess on " << basis->num_active() << " functions: marker RMS "
             << guess.marker_rms_m * 1e3 << " mm";
     for (int k = 0; k < observations.num_frames(); ++k) {
-      poor[k] = guess.per_frame_rms_m[k] > std::max(tolerance_m, 1.1 * ik_rms[k]);
+      poor[k] = guess.per_frame_rms_m[k] > std::max(tolerance_m, kIkMargin * ik_rms[k]);
     }
     const int round_added = internal::AddWaveletsWherePoor(poor, banned, frame_s, basis, &refined);
     if (round_added == 0) return added;
@@ -153,96 +151,6 @@ bool StartPoses(const kinematics::Model& model,
   *ik_rms = std::move(ik.errors.per_frame_rms_m);
   return true;
 }
-
-// The robust weights of a loss applied by reweighting (internal/robust_weights.h): the solves
-// see `solved()`, and the refinement, stall, stop and best-round rules judge `judged()`, the
-// observations the loss has not discounted. Without reweighting both are the observations.
-class Reweighting {
- public:
-  Reweighting(const kinematics::Model& model,
-              const Observations& observations,
-              const FitOptions& options,
-              const Eigen::MatrixXd& start_poses,
-              double tolerance_m)
-      : model_(model),
-        observations_(observations),
-        options_(options),
-        enabled_(internal::AppliesLossByReweighting(options)),
-        tolerance_m_(tolerance_m) {
-    if (!enabled_) return;
-    noise_m_ = EstimateMarkerNoise(observations);
-    ik_weights_ = internal::RobustWeights(model,
-                                          observations,
-                                          internal::ResidualNorms(model, observations, start_poses),
-                                          options.marker_loss,
-                                          noise_m_);
-  }
-
-  // The first weights. The start basis follows a motion to within 0.08 s, and so it can follow
-  // labels swapped for half a second too, with the weights from the per-frame IK alone (robust,
-  // but a swap between markers of one body still bends it). The first weights come instead from
-  // the IK's poses projected onto the coarsest level, which cannot follow such a swap: there the
-  // swapped samples stand out. Where that basis misses fast movements, the frames are
-  // unresolved and the IK's weights hold (see Update). A Ceres solve at that level would not
-  // change the weights much: from the projection its Gauss-Newton steps overshoot, and most of a
-  // capped solve's iterations were rejected steps.
-  void Start(const basis::MultiresolutionBasis& basis,
-             const Eigen::MatrixXd& coefficients,
-             const std::vector<double>& frame_s,
-             const Eigen::MatrixXd& start_poses) {
-    if (!enabled_) return;
-    const int weight_level = std::min(kWeightLevel + internal::LevelShift(observations_.duration()),
-                                      basis.coarse_level());
-    if (options_.method == Method::kWavelet && weight_level < basis.coarse_level()) {
-      const basis::MultiresolutionBasis coarse(options_.basis.degree, weight_level, weight_level);
-      Update(coarse, InitialCoefficients(model_, coarse, frame_s, start_poses));
-    } else {
-      Update(basis, coefficients);
-    }
-  }
-
-  // The weights at the trajectory of `coefficients` over `basis`. In a frame the fit does not
-  // resolve yet (its median residual above the tolerance: a coarse early round misses fast
-  // movements by far more than the noise), a sample counts as an outlier only where the
-  // per-frame IK, robust itself and free of the basis' resolution, disagrees with it too. Where
-  // the fit resolves the frame, its own residuals decide, which also catches labels swapped for
-  // long enough that the per-frame IK followed them.
-  void Update(const basis::MultiresolutionBasis& basis, const Eigen::MatrixXd& coefficients) {
-    if (!enabled_) return;
-    const Eigen::MatrixXd q = BasisTrajectory(basis,
-                                              coefficients,
-                                              model_.dof_names(),
-                                              observations_.start_time(),
-                                              observations_.duration())
-                                  .Evaluate(observations_.times, 0);
-    const std::vector<double> norms = internal::ResidualNorms(model_, observations_, q);
-    std::vector<double> weights =
-        internal::RobustWeights(model_, observations_, norms, options_.marker_loss, noise_m_);
-    std::vector<double> frame;
-    for (int k = 0; k < observations_.num_frames(); ++k) {
-      const int begin = observations_.frame_begin[k], end = observations_.frame_begin[k + 1];
-      if (begin == end) continue;
-      frame.assign(norms.begin() + begin, norms.begin() + end);
-      std::nth_element(frame.begin(), frame.begin() + frame.size() / 2, frame.end());
-      if (frame[frame.size() / 2] <= tolerance_m_) continue;
-      for (int i = begin; i < end; ++i) weights[i] = std::max(weights[i], ik_weights_[i]);
-    }
-    internal::ApplyWeights(observations_, weights, kInlierWeight, &weighted_, &inliers_);
-  }
-
-  const Observations& solved() const { return enabled_ ? weighted_ : observations_; }
-  const Observations& judged() const { return enabled_ ? inliers_ : observations_; }
-
- private:
-  const kinematics::Model& model_;
-  const Observations& observations_;
-  const FitOptions& options_;
-  const bool enabled_;
-  const double tolerance_m_;
-  double noise_m_ = 0;
-  std::vector<double> ik_weights_;  // from the start poses
-  Observations weighted_, inliers_;
-};
 
 // The state the rounds of §3.3 carry from one to the next (basis, coefficients, weights, the
 // bookkeeping of the refinement rules, the best round) and the steps of a round; FitAdaptive
@@ -319,7 +227,7 @@ class AdaptiveFit {
   // The round's errors over the observations the rules judge.
   FitErrors Judge() const { return ComputeFitErrors(model_, weights_.judged(), CurrentTrajectory()); }
 
-  // The round's RoundSummary, to on_round and the result; the changes it reports are cleared.
+  // The round's RoundSummary, to the result; the changes it reports are cleared.
   void Record(int round, const FitErrors& errors, double seconds) {
     RoundSummary summary;
     summary.round = round;
@@ -327,14 +235,20 @@ class AdaptiveFit {
     summary.num_functions = basis_.num_active();
     summary.added = added_;
     summary.removed = removed_;
+    summary.initial_cost = last_solve_.initial_cost;
     summary.cost = last_solve_.cost;
     summary.marker_rms_m = errors.marker_rms_m;
     summary.seconds = seconds;
     summary.iterations = last_solve_.iterations;
     summary.termination = last_solve_.termination;
-    if (options_.on_round) options_.on_round(summary);
     result_->rounds.push_back(std::move(summary));
     added_ = removed_ = 0;
+  }
+
+  // The round, with why the loop stops after it (empty: it goes on), to on_round.
+  void Announce(int round, const std::string& stop) {
+    result_->rounds[round].stop = stop;
+    if (options_.on_round) options_.on_round(result_->rounds[round]);
   }
 
   // Keep the best: the converged round with the lowest marker RMS. A last round that removed
@@ -353,10 +267,24 @@ class AdaptiveFit {
     if (options_.compute_jacobian) best_.jacobian = last_jacobian_;
   }
 
-  // Stable: the last change of the active set bought less than 1 % of marker RMS.
-  bool Stable(int round) const {
-    return round >= 1 && result_->rounds[round - 1].marker_rms_m - result_->rounds[round].marker_rms_m <
-                             0.01 * result_->rounds[round - 1].marker_rms_m;
+  // Why the loop stops after converged round `round`, empty when it goes on.
+  std::string StopReason(int round) const {
+    if (round + 1 >= max_rounds()) return kStopMaxRounds;
+    const std::vector<RoundSummary>& rounds = result_->rounds;
+    // The last change of the active set bought less than 1 % of marker RMS.
+    if (round >= 1 && rounds[round - 1].marker_rms_m - rounds[round].marker_rms_m <
+                          0.01 * rounds[round - 1].marker_rms_m) {
+      return kStopStable;
+    }
+    // The round's added functions lowered the cost by less than min_gain per doubling: what is
+    // left is model error, which finer wavelets follow at several times the cost of a solve.
+    const RoundSummary& r = rounds[round];
+    const int before = r.num_functions - r.added + r.removed;
+    if (options_.refinement.min_gain > 0 && r.added > 0 && r.initial_cost > 0 &&
+        (r.initial_cost - r.cost) / r.initial_cost * before < options_.refinement.min_gain * r.added) {
+      return kStopLowGain;
+    }
+    return "";
   }
 
   // Intervals refined last round that did not improve enough stay at their resolution.
@@ -380,16 +308,47 @@ class AdaptiveFit {
   }
 
   // Refine: the next finer wavelets centred where the fit is poor (and not stalled), starting
-  // at zero. @returns the number added.
+  // at zero. Poor is above the tolerance and, with the per-frame IK's errors at hand, above the
+  // IK's error by kIkMargin: no trajectory fits a frame better than the IK, so on a real
+  // capture, where model error and soft tissue keep every frame centimetres above the noise,
+  // only the frames the trajectory misses by more than the model does can gain from finer
+  // wavelets. (The IK's error plus the tolerance instead marked fewer frames at the noise
+  // floor, where the IK fits some of the noise: the bench's fast movements ended 3.6 % worse.)
+  // @returns the number added.
   int Refine(const FitErrors& errors) {
     const std::vector<basis::FunctionId> old_active = basis_.active();
     std::vector<bool> poor(observations_.num_frames());
     for (int k = 0; k < observations_.num_frames(); ++k) {
-      poor[k] = errors.per_frame_rms_m[k] > tolerance_m_ && !stalled_[k];
+      const double floor = ik_rms_.empty() ? 0.0 : kIkMargin * ik_rms_[k];
+      poor[k] = errors.per_frame_rms_m[k] > std::max(tolerance_m_, floor) && !stalled_[k];
     }
-    added_ = internal::AddWaveletsWherePoor(poor, banned_, frame_s_, &basis_, &refined_);
+    basis::MultiresolutionBasis proposed = basis_;
+    internal::AddWaveletsWherePoor(poor, banned_, frame_s_, &proposed, &refined_);
+    std::vector<basis::FunctionId> candidates;
+    for (const basis::FunctionId& id : proposed.active()) {
+      if (id.is_wavelet && basis_.ActiveIndex(id.level, id.index) < 0) candidates.push_back(id);
+    }
+    added_ = 0;
+    for (const basis::FunctionId& id : Paying(candidates)) added_ += basis_.AddWavelet(id.level, id.index);
+    if (added_ > 0) added_ += internal::CompleteLevels(banned_, &basis_);
     if (added_ > 0) coefficients_ = internal::Remap(old_active, coefficients_, basis_);
     return added_;
+  }
+
+  // The candidates that pay: predicted to lower the cost by at least min_gain times its share
+  // per active function, the stop rule's measure (StopReason) for one wavelet before the solve.
+  std::vector<basis::FunctionId> Paying(const std::vector<basis::FunctionId>& candidates) const {
+    if (!(options_.refinement.min_gain > 0) || candidates.empty()) return candidates;
+    const Eigen::MatrixXd q = CurrentTrajectory().Evaluate(observations_.times, 0);
+    const internal::WaveletGains gains =
+        internal::PredictWaveletGains(model_, weights_.solved(), q, frame_s_, basis_, candidates);
+    std::vector<basis::FunctionId> paying;
+    for (const internal::CandidateGain& gain : gains.candidates) {
+      if (gain.predicted * basis_.num_active() >= options_.refinement.min_gain * gains.cost) {
+        paying.push_back(gain.id);
+      }
+    }
+    return paying;
   }
 
   // The answer: the best round's solution when the last ended more than 1 % worse.
@@ -428,7 +387,7 @@ class AdaptiveFit {
   basis::MultiresolutionBasis basis_;
   Eigen::MatrixXd coefficients_;
   const double tolerance_m_;
-  Reweighting weights_;
+  internal::Reweighting weights_;
   std::set<internal::FunctionKey> banned_;  // removed once: never re-added (no oscillation)
   std::vector<bool> stalled_, refined_;
   std::vector<double> previous_rms_;
@@ -488,17 +447,22 @@ bool FitAdaptive(const kinematics::Model& model,
     // there, but the stop, stall and removal rules, which compare converged fits, wait for a
     // converged round. With nothing to add the same basis is solved again without the cap, and
     // the rules judge that solve. (The last round is never capped.)
+    std::string stop;
     if (!converged) {
       uncapped = fit.Refine(errors) == 0;
-      continue;
+    } else {
+      uncapped = false;
+      fit.KeepIfBest(round);
+      stop = fit.StopReason(round);
+      if (stop.empty()) {
+        fit.MarkStalled(errors);
+        const int removed = fit.Remove();
+        const int added = fit.Refine(errors);
+        if (added == 0 && removed == 0) stop = kStopNoChange;
+      }
     }
-    uncapped = false;
-    fit.KeepIfBest(round);
-    if (round + 1 >= max_rounds || fit.Stable(round)) break;
-    fit.MarkStalled(errors);
-    const int removed = fit.Remove();
-    const int added = fit.Refine(errors);
-    if (added == 0 && removed == 0) break;
+    fit.Announce(round, stop);
+    if (!stop.empty()) break;
   }
   fit.Finish();
   return true;
