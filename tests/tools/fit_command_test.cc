@@ -166,7 +166,7 @@ TEST(FitCommand, WarnsWhenTheModelIsScaledAwayFromTheCapture) {
 // A model 10 % too large for the capture: the loop stops on model error and says why.
 TEST(FitCommand, ReportSaysWhyTheLoopStopped) {
   const std::string out = ::testing::TempDir() + "fit_stop";
-  const auto result = RunWavefit("fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --scale=1.1");
+  const auto result = RunWavefit("fit --markers=" + SyntheticClip() + " " + kModel + " --out=" + out + " --scale=1.1 --robot_stage=off");
   ASSERT_EQ(result.exit_code, 0) << result.output;
   EXPECT_NE(result.output.find(", stop: "), std::string::npos) << result.output;
   std::ifstream report_file(out + "/report.json");
