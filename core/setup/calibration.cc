@@ -1,22 +1,21 @@
 #include "core/setup/calibration.h"
 
-#include "core/fit/frame_ik.h"
-
 #include <ceres/ceres.h>
 #include <ceres/normal_prior.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/fit/frame_ik.h"
 #include "core/fit/model_files.h"
 #include "core/io/atomic_file.h"
+#include "core/io/printf_text.h"
 #include "core/setup/internal/calibration_frames.h"
 #include "core/setup/scale_check.h"
 #include "kinematics/forward_kinematics.h"
@@ -92,13 +91,8 @@ bool AddNeutralFrame(const kinematics::Model& base,
   for (int k = 0; k < neutral_sub.num_frames(); ++k) neutral_poses.push_back(ik.poses.row(k).transpose());
   const double range = JointRange(base, neutral_poses);
   if (neutral_sub.num_frames() > 1 && range >= options.static_joint_range_rad) {
-    char text[160];
-    std::snprintf(text,
-                  sizeof(text),
-                  "the neutral trial moves (joint range %.1f deg, a standing trial stays under %.1f)",
-                  range * 180 / M_PI,
-                  options.static_joint_range_rad * 180 / M_PI);
-    *error = text;
+    *error = io::PrintfText("the neutral trial moves (joint range %.1f deg, a standing trial stays under %.1f)",
+                            range * 180 / M_PI, options.static_joint_range_rad * 180 / M_PI);
     return false;
   }
   Observations one;
