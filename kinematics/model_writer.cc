@@ -125,7 +125,9 @@ bool ScaledUrdfText(const Model& model,
   return true;
 }
 
-std::string MarkerSetCsvText(const Model& model, const std::string& comment) {
+std::string MarkerSetCsvText(const Model& model,
+                             const std::map<std::string, double>& stiffness,
+                             const std::string& comment) {
   std::ostringstream out;
   if (!comment.empty()) {
     std::istringstream lines(comment);
@@ -133,10 +135,11 @@ std::string MarkerSetCsvText(const Model& model, const std::string& comment) {
   }
   out << "marker,link,x,y,z,weight,stiffness\n";
   for (const Marker& marker : model.markers()) {
+    const auto k = stiffness.find(marker.name);
     out << marker.name << "," << model.body(marker.body).name << "," << FormatNumber(marker.p_BM.x())
         << "," << FormatNumber(marker.p_BM.y()) << "," << FormatNumber(marker.p_BM.z()) << ","
         << FormatNumber(marker.weight) << ","
-        << (marker.stiffness >= 0 ? FormatNumber(marker.stiffness) : std::string()) << "\n";
+        << (k != stiffness.end() ? FormatNumber(k->second) : std::string()) << "\n";
   }
   return out.str();
 }

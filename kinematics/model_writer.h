@@ -4,6 +4,7 @@
 // marker-set reader read, so a performer calibrated on one capture can be reused on others.
 // Reading the source URDF and writing files is core's job (core/fit/model_files.h).
 
+#include <map>
 #include <string>
 
 #include "kinematics/model.h"
@@ -26,9 +27,13 @@ bool ScaledUrdfText(const Model& model,
                     std::string* error);
 
 /// The markers as marker-set CSV text `marker,link,x,y,z,weight,stiffness` (link = the URDF
-/// link carrying each marker's body, x, y, z = p_BM in metres, `%.9g`; stiffness empty when not
-/// given), with `comment` (may be empty, may hold several lines) as leading '#' lines. Together
-/// with ScaledUrdfText it reproduces the marker positions of `model`.
-std::string MarkerSetCsvText(const Model& model, const std::string& comment);
+/// link carrying each marker's body, x, y, z = p_BM in metres, `%.9g`; stiffness the value
+/// `stiffness` gives for the marker's name, empty for a marker it does not name), with `comment`
+/// (may be empty, may hold several lines) as leading '#' lines. Together with ScaledUrdfText it
+/// reproduces the marker positions of `model`. The stiffness is only carried through: the model
+/// does not use it (core/setup/calibration.h does).
+std::string MarkerSetCsvText(const Model& model,
+                             const std::map<std::string, double>& stiffness,
+                             const std::string& comment);
 
 }  // namespace wavefit::kinematics

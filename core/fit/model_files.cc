@@ -22,14 +22,15 @@ bool LoadModel(const ModelFiles& files,
                kinematics::Model* model,
                std::vector<std::string>* warnings,
                std::string* error,
-               std::vector<std::string>* links_only) {
+               std::vector<std::string>* links_only,
+               std::map<std::string, double>* stiffness) {
   if (files.urdf.empty()) {
     *error = "urdf: no file given";
     return false;
   }
   if (!kinematics::LoadUrdf(files.urdf, files.urdf_options, model, error, warnings)) return false;
   if (!ApplyScalesFromFile(files.scale, files.link_scales, model, error)) return false;
-  return files.markerset.empty() || LoadMarkerSet(files.markerset, model, error, links_only);
+  return files.markerset.empty() || LoadMarkerSet(files.markerset, model, error, links_only, stiffness);
 }
 
 bool ApplyScalesFromFile(double uniform_scale,
@@ -51,7 +52,8 @@ bool ApplyScalesFromFile(double uniform_scale,
 bool LoadMarkerSet(const std::string& path,
                    kinematics::Model* model,
                    std::string* error,
-                   std::vector<std::string>* links_only) {
+                   std::vector<std::string>* links_only,
+                   std::map<std::string, double>* stiffness) {
   std::vector<io::MarkerSetRow> rows;
   if (!io::ReadMarkerSetTable(path, &rows, error)) return false;
   std::vector<kinematics::MarkerSpec> markers;
@@ -71,7 +73,6 @@ bool LoadMarkerSet(const std::string& path,
     spec.link = row.link;
     spec.p_LM = row.p_LM.value_or(Eigen::Vector3d::Zero());
     spec.weight = row.weight;
-    spec.stiffness = row.stiffness.value_or(-1.0);
     markers.push_back(std::move(spec));
   }
   kinematics::Model result = *model;
@@ -95,6 +96,11 @@ bool LoadMarkerSet(const std::string& path,
     if (!kinematics::SetMarkerOffsets(p_BM, &result, error)) return false;
     links_only->insert(links_only->end(), estimated.begin(), estimated.end());
   }
+  if (stiffness != nullptr) {
+    for (const io::MarkerSetRow& row : rows) {
+      if (row.stiffness.has_value()) (*stiffness)[row.marker] = *row.stiffness;
+    }
+  }
   *model = std::move(result);
   return true;
 }
@@ -112,10 +118,11 @@ bool WriteScaledUrdf(const kinematics::Model& model, const std::string& path, st
 }
 
 bool WriteMarkerSet(const kinematics::Model& model,
+                    const std::map<std::string, double>& stiffness,
                     const std::string& path,
                     const std::string& comment,
                     std::string* error) {
-  return io::WriteFileAtomically(path, kinematics::MarkerSetCsvText(model, comment), error);
+  return io::WriteFileAtomically(path, kinematics::MarkerSetCsvText(model, stiffness, comment), error);
 }
 
 }  // namespace wavefit::core

@@ -6,6 +6,7 @@
 // (core/io/marker_set_table.h, kinematics/marker_set.h). The readers check the text, the
 // kinematics functions check the data against the model; errors of both name the file and line.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -27,12 +28,13 @@ struct ModelFiles {
 /// marker set. Ignored URDF content goes to `warnings` (may be null), one line each naming the
 /// file. @returns false with a one-line `error`: "urdf: no file given", "scale must be
 /// positive, got X", or the error of LoadUrdf, ApplyScalesFromFile or LoadMarkerSet.
-/// `links_only` as for LoadMarkerSet.
+/// `links_only` and `stiffness` as for LoadMarkerSet.
 bool LoadModel(const ModelFiles& files,
                kinematics::Model* model,
                std::vector<std::string>* warnings,
                std::string* error,
-               std::vector<std::string>* links_only = nullptr);
+               std::vector<std::string>* links_only = nullptr,
+               std::map<std::string, double>* stiffness = nullptr);
 
 /// Sets the body scales from `uniform_scale` and the per-link scale CSV `link_scales_csv` (empty:
 /// uniform only); see kinematics::ApplyScales. All or nothing.
@@ -54,19 +56,25 @@ bool ApplyScalesFromFile(double uniform_scale,
 /// accepted: the marker starts at its body's segment centre (kinematics::SegmentCentres, from the
 /// model's URDF) and its name is appended to `*links_only`, for an estimate from data
 /// (core/setup/marker_placement.h). Without it such a row is an error.
+///
+/// The `stiffness` column is a calibration setting, not part of the model: with `stiffness`
+/// non-null, each marker with a value gets it there by name (CalibrationOptions::marker_stiffness;
+/// a marker without one is not entered, the calibration's default applies). Left unchanged on error.
 bool LoadMarkerSet(const std::string& path,
                    kinematics::Model* model,
                    std::string* error,
-                   std::vector<std::string>* links_only = nullptr);
+                   std::vector<std::string>* links_only = nullptr,
+                   std::map<std::string, double>* stiffness = nullptr);
 
 /// Writes kinematics::ScaledUrdfText of the file the model was loaded from (model.source()) to
 /// `path`, atomically. @returns false with a one-line `error`: the model has no source file, the
 /// source cannot be read or parsed, `path` cannot be written.
 bool WriteScaledUrdf(const kinematics::Model& model, const std::string& path, std::string* error);
 
-/// Writes kinematics::MarkerSetCsvText(model, comment) to `path`, atomically. @returns false with
-/// `error` naming `path` when it cannot be written.
+/// Writes kinematics::MarkerSetCsvText(model, stiffness, comment) to `path`, atomically.
+/// @returns false with `error` naming `path` when it cannot be written.
 bool WriteMarkerSet(const kinematics::Model& model,
+                    const std::map<std::string, double>& stiffness,
                     const std::string& path,
                     const std::string& comment,
                     std::string* error);

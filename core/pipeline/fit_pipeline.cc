@@ -1,6 +1,7 @@
 #include "core/pipeline/fit_pipeline.h"
 
 #include <cmath>
+#include <map>
 
 #include "core/fit/load_observations.h"
 #include "core/io/marker_matching.h"
@@ -67,9 +68,13 @@ bool LoadCapture(const Context& c, const std::string& path, double start, double
   return loaded;
 }
 
+// `*marker_stiffness` is the request's, with the marker set's stiffness column when the set is read
+// here (a model in memory comes with the request's alone).
 bool LoadModelAndCapture(const Context& c, const FitPipelineInputs& inputs, FitPipelineResult* result,
-                         std::vector<std::string>* links_only, std::string* error) {
+                         std::vector<std::string>* links_only, std::map<std::string, double>* marker_stiffness,
+                         std::string* error) {
   const FitRequest& request = c.request;
+  *marker_stiffness = request.calibration.marker_stiffness;
   if (inputs.model != nullptr) {
     result->model = *inputs.model;
   } else {
@@ -77,7 +82,7 @@ bool LoadModelAndCapture(const Context& c, const FitPipelineInputs& inputs, FitP
     if (request.model_files.markerset.empty()) return *error = c.prefix + "markerset=FILE.csv is required", false;
     std::vector<std::string> warnings;
     const bool loaded = LoadModel(request.model_files, &result->model, &warnings, error,
-                                  request.calibrate ? links_only : nullptr);
+                                  request.calibrate ? links_only : nullptr, marker_stiffness);
     for (const std::string& warning : warnings) c.Note(warning, NoteKind::kWarning);
     if (!loaded) return false;
   }
@@ -113,11 +118,13 @@ void WarnIfBadlyScaled(const Context& c, const FitPipelineResult& result) {
 
 // Trials in order, e.g. a static trial for the offsets and scales, then a range of motion for the
 // joint centres; each calibration starts from the last one's model.
-bool CalibrateModel(const Context& c, const std::vector<std::string>& links_only, FitPipelineResult* result,
+bool CalibrateModel(const Context& c, const std::vector<std::string>& links_only,
+                    const std::map<std::string, double>& marker_stiffness, FitPipelineResult* result,
                     std::string* error) {
   const FitRequest& request = c.request;
   if (request.out.empty()) return *error = c.prefix + "calibrate needs " + c.prefix + "out", false;
   CalibrationOptions calibration = request.calibration;
+  calibration.marker_stiffness = marker_stiffness;
   calibration.ik = request.fit.frame_ik;
   calibration.num_threads = request.fit.solver.num_threads;
   std::vector<std::string> sources = request.calibration_markers;
@@ -135,7 +142,8 @@ bool CalibrateModel(const Context& c, const std::vector<std::string>& links_only
   const CalibrationNote note = c.CalibrationNotes();
   if (!links_only.empty() &&
       !PlaceLinksOnlyMarkers(sources.back(), trials.back(), neutral ? sources.front() : "",
-                             neutral ? trials.front() : Observations(), links_only, calibration.ik, note,
+                             neutral ? trials.front() : Observations(), links_only, calibration.ik,
+                             calibration.marker_stiffness, note,
                              &result->model, error)) {
     return false;
   }
@@ -263,13 +271,14 @@ bool RunFitPipeline(const FitRequest& request,
   result->model_path = request.model_files.urdf;
   result->markerset_path = request.model_files.markerset;
   std::vector<std::string> links_only;
-  if (!LoadModelAndCapture(c, inputs, result, &links_only, error)) return false;
+  std::map<std::string, double> marker_stiffness;
+  if (!LoadModelAndCapture(c, inputs, result, &links_only, &marker_stiffness, error)) return false;
   if (!request.calibrate) WarnIfBadlyScaled(c, *result);
   if (!CheckExportRate(request.exports, request.rate > 0 ? request.rate : result->observations.rate, error)) {
     *error = request.markers + ": " + *error;
     return false;
   }
-  if (request.calibrate && !CalibrateModel(c, links_only, result, error)) return false;
+  if (request.calibrate && !CalibrateModel(c, links_only, marker_stiffness, result, error)) return false;
   if (!FitAndChooseLambda(c, result, error) || !Analyse(c, result, error)) return false;
   if (!RunRobotStageIfAsked(request, events, result, error)) return false;
   if (request.out.empty()) return true;

@@ -231,7 +231,8 @@ void AddOffsetPriors(const CalibrationOptions& options, bool static_trial, Joint
       joint->problem->SetParameterBlockConstant(joint->offset(j));
       continue;
     }
-    double stiffness = base.markers()[j].stiffness >= 0 ? base.markers()[j].stiffness : options.offset_stiffness;
+    const auto given = options.marker_stiffness.find(base.markers()[j].name);
+    double stiffness = given != options.marker_stiffness.end() ? given->second : options.offset_stiffness;
     if (static_trial) stiffness = std::max(stiffness, options.static_offset_stiffness);
     const double a = stiffness * base.markers()[j].weight * std::sqrt(static_cast<double>(joint->seen[j]));
     if (a > 0) {
@@ -341,6 +342,9 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   };
   if (max_frames < 1) return fail("max_frames must be >= 1, got " + std::to_string(max_frames));
   if (!(offset_stiffness >= 0) || !std::isfinite(offset_stiffness)) return fail("offset_stiffness must be >= 0");
+  for (const auto& [name, k] : marker_stiffness) {
+    if (!(k >= 0) || !std::isfinite(k)) return fail("marker_stiffness of marker '" + name + "' must be >= 0");
+  }
   if (!(scale_stiffness >= 0) || !std::isfinite(scale_stiffness)) return fail("scale_stiffness must be >= 0");
   if (!(static_joint_range_rad > 0) || !std::isfinite(static_joint_range_rad)) {
     return fail("static_joint_range_rad must be > 0");
@@ -479,6 +483,7 @@ bool WriteCalibrationReport(const std::string& path,
 
 bool WriteCalibratedModel(const std::string& directory,
                           const kinematics::Model& calibrated,
+                          const std::map<std::string, double>& marker_stiffness,
                           const CalibrationResult& result,
                           std::string* error) {
   if (!io::MakeDirectories(directory, error)) return false;
@@ -487,7 +492,7 @@ bool WriteCalibratedModel(const std::string& directory,
   comment << "Calibrated by wavefit on " << result.frames.size() << " frames: marker RMS "
           << result.rms_before_m * 1e3 << " -> " << result.rms_after_m * 1e3
           << " mm. Offsets in the frames of the bodies of model.urdf, metres.";
-  if (!WriteMarkerSet(calibrated, directory + "/markerset.csv", comment.str(), error)) return false;
+  if (!WriteMarkerSet(calibrated, marker_stiffness, directory + "/markerset.csv", comment.str(), error)) return false;
   return WriteCalibrationReport(directory + "/calibration.json", calibrated, result, error);
 }
 

@@ -21,7 +21,7 @@
 // + sum_g  N (c L_g)^2 (s_g - 1)^2                              scale priors
 // + sum_k  p^2 |theta_k - theta_0|^2                            pose priors (pose_stiffness p)
 // with n_j the observations of marker j among the N calibration frames, k_j its stiffness
-// (marker-set `stiffness` column, else offset_stiffness) and L_g the root-sum-square length of
+// (marker_stiffness: the marker set's `stiffness` column; else offset_stiffness) and L_g the root-sum-square length of
 // the group's joint offsets. So moving marker j by delta must lower its mean squared error by
 // more than (k_j delta)^2, and changing a bone length by Delta costs like one marker c Delta off
 // in every frame: the priors keep the physical meaning where the data cannot tell (a marker offset
@@ -29,6 +29,7 @@
 // Scales are bounded to [min_scale, max_scale], poses to the joint limits.
 
 #include <Eigen/Core>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,10 @@ struct CalibrationOptions {
   bool estimate_offsets = true;
   bool symmetric_scales = true;   ///< Left/right joints share one scale.
   double offset_stiffness = 0.1;  ///< k_j of markers without a stiffness of their own, >= 0.
+  /// k_j by marker name, each finite and >= 0 (core::LoadMarkerSet reads them from the marker
+  /// set's `stiffness` column); a marker not named gets offset_stiffness. A calibration setting,
+  /// so it lives here and not in the model.
+  std::map<std::string, double> marker_stiffness;
   double scale_stiffness = 0.1;   ///< c, >= 0.
   double min_scale = 0.5, max_scale = 2.0;
   /// Weak prior of each calibration pose's joint DOFs towards a standing pose (0 clamped into
@@ -147,9 +152,11 @@ bool WriteCalibrationReport(const std::string& path,
                             std::string* error);
 
 /// The calibrated model's files in `directory` (created if needed): model.urdf (WriteScaledUrdf)
-/// and markerset.csv (WriteMarkerSet), then calibration.json. @returns false naming the file.
+/// and markerset.csv (WriteMarkerSet, its stiffness column from `marker_stiffness`, as
+/// CalibrationOptions::marker_stiffness), then calibration.json. @returns false naming the file.
 bool WriteCalibratedModel(const std::string& directory,
                           const kinematics::Model& calibrated,
+                          const std::map<std::string, double>& marker_stiffness,
                           const CalibrationResult& result,
                           std::string* error);
 

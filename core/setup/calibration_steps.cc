@@ -27,7 +27,7 @@ bool CalibrateAndWrite(const std::string& source,
   }
   kinematics::Model calibrated = *model;
   if (!ApplyCalibration(result, &calibrated, error)) return false;
-  if (!WriteCalibratedModel(directory, calibrated, result, error)) return false;
+  if (!WriteCalibratedModel(directory, calibrated, options.marker_stiffness, result, error)) return false;
   for (const ScaleGroup& group : result.groups) {
     note(io::PrintfText("scale %-28s %.4f (%.1f -> %.1f mm)", group.name.c_str(), group.scale, group.length_before_m * 1e3,
                 group.length_after_m * 1e3),
@@ -58,11 +58,13 @@ bool PlaceLinksOnlyMarkers(const std::string& source,
                            const Observations& neutral,
                            const std::vector<std::string>& links_only,
                            const FrameIkOptions& ik,
+                           const std::map<std::string, double>& marker_stiffness,
                            const CalibrationNote& note,
                            kinematics::Model* model,
                            std::string* error) {
   MarkerPlacementOptions options;
   options.calibration.ik = ik;
+  options.calibration.marker_stiffness = marker_stiffness;
   kinematics::Model placed;
   MarkerPlacementResult result;
   bool with_neutral = neutral.num_frames() > 0;

@@ -5,6 +5,7 @@
 // reports what it did as lines through `note` (the command line prints them).
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,8 @@ bool CalibrateAndWrite(const std::string& source,
                        std::string* error);
 
 /// Places the markers of `*model` named in `links_only` (offsets unknown) on `observations`
-/// (PlaceMarkers, default options with `ik`), with `neutral` as the neutral standing trial when
+/// (PlaceMarkers, default options with `ik` and the known markers' `marker_stiffness`, as
+/// CalibrationOptions::marker_stiffness), with `neutral` as the neutral standing trial when
 /// it is not empty, replacing the model by the placed one. @returns false with an error naming
 /// `source` (or `neutral_source`, for its errors).
 bool PlaceLinksOnlyMarkers(const std::string& source,
@@ -38,6 +40,7 @@ bool PlaceLinksOnlyMarkers(const std::string& source,
                            const Observations& neutral,
                            const std::vector<std::string>& links_only,
                            const FrameIkOptions& ik,
+                           const std::map<std::string, double>& marker_stiffness,
                            const CalibrationNote& note,
                            kinematics::Model* model,
                            std::string* error);

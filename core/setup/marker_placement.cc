@@ -204,13 +204,10 @@ bool CalibrationRounds(const Observations& sub,
                        MarkerPlacementResult* result,
                        std::string* error) {
   kinematics::Model& current = *model;
-  std::vector<double> stiffness, original_stiffness;
-  for (int j = 0; j < current.num_markers(); ++j) {
-    original_stiffness.push_back(current.markers()[j].stiffness);
-    stiffness.push_back(unknown[j] ? options.estimated_stiffness : current.markers()[j].stiffness);
-  }
-  if (!kinematics::SetMarkerStiffnesses(stiffness, &current, error)) return false;
   CalibrationOptions calibration = options.calibration;
+  for (int j = 0; j < current.num_markers(); ++j) {
+    if (unknown[j]) calibration.marker_stiffness[current.markers()[j].name] = options.estimated_stiffness;
+  }
   calibration.max_frames = sub.num_frames();
   // The neutral trial decides the turns the motion leaves open; a pose prior on the moving frames
   // as well would pull them towards the moving trial's mean pose instead.
@@ -251,7 +248,7 @@ bool CalibrationRounds(const Observations& sub,
     if (reset && !kinematics::SetMarkerOffsets(p_BM, &current, error)) return false;
   }
   current = std::move(best);
-  return kinematics::SetMarkerStiffnesses(original_stiffness, &current, error);
+  return true;
 }
 
 // Per marker of the placed model: where it started and ended, its distance from the bone, RMS.
@@ -347,7 +344,9 @@ bool PlaceMarkers(const kinematics::Model& model,
   return true;
 }
 
-std::string PlacedMarkerSetText(const kinematics::Model& placed, const std::string& comment) {
+std::string PlacedMarkerSetText(const kinematics::Model& placed,
+                                const std::map<std::string, double>& stiffness,
+                                const std::string& comment) {
   std::ostringstream out;
   std::istringstream lines(comment);
   for (std::string line; std::getline(lines, line);) out << "# " << line << "\n";
@@ -355,14 +354,16 @@ std::string PlacedMarkerSetText(const kinematics::Model& placed, const std::stri
   for (const kinematics::Marker& marker : placed.markers()) {
     const double scale = placed.body_scales()[marker.body];
     const Eigen::Vector3d p = marker.p_BM / scale;
+    const auto k = stiffness.find(marker.name);
     out << marker.name << "," << placed.body(marker.body).name << "," << Number(p.x()) << "," << Number(p.y())
         << "," << Number(p.z()) << "," << Number(marker.weight) << ","
-        << (marker.stiffness >= 0 ? Number(marker.stiffness) : std::string()) << "\n";
+        << (k != stiffness.end() ? Number(k->second) : std::string()) << "\n";
   }
   return out.str();
 }
 
 bool WriteMarkerPlacement(const kinematics::Model& placed,
+                          const std::map<std::string, double>& stiffness,
                           const MarkerPlacementResult& result,
                           const std::string& csv_path,
                           const std::string& report_path,
@@ -387,7 +388,7 @@ bool WriteMarkerPlacement(const kinematics::Model& placed,
                        {"observations", m.observations}});
   }
   report["markers"] = markers;
-  if (!io::WriteFileAtomically(csv_path, PlacedMarkerSetText(placed, comment), error)) return false;
+  if (!io::WriteFileAtomically(csv_path, PlacedMarkerSetText(placed, stiffness, comment), error)) return false;
   return io::WriteFileAtomically(report_path, report.dump(2) + "\n", error);
 }
 

@@ -16,6 +16,7 @@
 // joint solve, deciding what the motion cannot instead of the pose prior.
 
 #include <Eigen/Core>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,10 +33,12 @@ struct MarkerPlacementOptions {
   /// one lowers the marker RMS by less than 1 %.
   int rounds = 6;
   /// Calibration stiffness of the unknown offsets in the joint solve, >= 0 (see
-  /// CalibrationOptions::offset_stiffness): weak, so the data place them.
+  /// CalibrationOptions::offset_stiffness): weak, so the data place them. It replaces their
+  /// entries in calibration.marker_stiffness for that solve.
   double estimated_stiffness = 0.01;
   /// The joint solve (its max_frames is replaced by the frames above). Scales are off by
-  /// default: the offsets are placed on the model as given.
+  /// default: the offsets are placed on the model as given. Its marker_stiffness holds the
+  /// known markers' stiffness (the marker set's).
   CalibrationOptions calibration;
 
   MarkerPlacementOptions() {
@@ -67,8 +70,9 @@ struct MarkerPlacementResult {
 
 /// Places the markers named in `estimated` (offsets unknown, e.g. from core::LoadMarkerSet's
 /// links_only) of `model` on `observations` of it and writes the model with the placed offsets
-/// (and the calibration's scales, if estimated) to `*placed` (may be `&model`'s copy). Stiffnesses
-/// are kept as the marker set gave them. A marker never observed keeps its start (observations
+/// (and the calibration's scales, if estimated) to `*placed` (may be `&model`'s copy).
+/// options.calibration.marker_stiffness is left as given (estimated_stiffness applies to a copy
+/// of it). A marker never observed keeps its start (observations
 /// 0 in its PlacedMarker). @returns false with a one-line error: invalid options, an unknown
 /// marker name, observations not of this model, or no frame with 3 markers.
 bool PlaceMarkers(const kinematics::Model& model,
@@ -99,13 +103,17 @@ bool PlaceMarkers(const kinematics::Model& model,
 
 /// The marker-set CSV text (`marker,link,x,y,z,weight,stiffness`, offsets in the body frame of
 /// the link named, at the file geometry: divided by the body scales, so the same --scale and
-/// --link_scales give the same markers back), `comment` as leading '#' lines.
-std::string PlacedMarkerSetText(const kinematics::Model& placed, const std::string& comment);
+/// --link_scales give the same markers back; stiffness by marker name from `stiffness`, empty for a
+/// marker it does not name), `comment` as leading '#' lines.
+std::string PlacedMarkerSetText(const kinematics::Model& placed,
+                                const std::map<std::string, double>& stiffness,
+                                const std::string& comment);
 
-/// Writes the placed set to `csv_path` and the report (per marker: offset, start, distance
+/// Writes the placed set (PlacedMarkerSetText) to `csv_path` and the report (per marker: offset, start, distance
 /// from the bone axis, RMS, observations; overall RMS) as JSON to `report_path`, each
 /// atomically. @returns false naming the file that could not be written.
 bool WriteMarkerPlacement(const kinematics::Model& placed,
+                          const std::map<std::string, double>& stiffness,
                           const MarkerPlacementResult& result,
                           const std::string& csv_path,
                           const std::string& report_path,

@@ -21,14 +21,14 @@
 namespace wavefit::core {
 namespace {
 
-kinematics::Model LoadPerformer(const std::string& markerset_path) {
+// The performer with marker set `markerset_path`, its stiffness column into `stiffness` (may be null).
+kinematics::Model LoadPerformer(const std::string& markerset_path, std::map<std::string, double>* stiffness = nullptr) {
   kinematics::Model model;
   std::string error;
   EXPECT_TRUE(kinematics::LoadUrdf(testing::SourcePath("configs/models/performer.urdf"), kinematics::UrdfOptions(),
                                    &model, &error, nullptr))
       << error;
-  EXPECT_TRUE(core::LoadMarkerSet(markerset_path, &model, &error))
-      << error;
+  EXPECT_TRUE(core::LoadMarkerSet(markerset_path, &model, &error, nullptr, stiffness)) << error;
   return model;
 }
 
@@ -128,9 +128,10 @@ struct Recovery {
   CalibrationResult result;
 };
 
-void CalibrateAndCompare(const SyntheticCase& c, Recovery* r) {
+void CalibrateAndCompare(const SyntheticCase& c, const std::map<std::string, double>& marker_stiffness, Recovery* r) {
   const Observations observations = testing::ObservationsOf(c.start, c.capture.markers);
   CalibrationOptions options;
+  options.marker_stiffness = marker_stiffness;
   std::string error;
   ASSERT_TRUE(Calibrate(c.start, observations, options, &r->result, &error)) << error;
   kinematics::Model calibrated = c.start;
@@ -163,9 +164,11 @@ void CalibrateAndCompare(const SyntheticCase& c, Recovery* r) {
 // or 5 mm (bony landmarks, stiffness 0.3 in the marker set; the others get the default 0.1).
 TEST(Calibrate, RecoversSegmentLengthsAndMarkerOffsetsOfASyntheticPerformer) {
   SyntheticCase c;
-  MakeSyntheticCase(LoadPerformer(StiffMarkerSet(0.3)), 0.02, 0.005, &c);
+  std::map<std::string, double> stiffness;
+  MakeSyntheticCase(LoadPerformer(StiffMarkerSet(0.3), &stiffness), 0.02, 0.005, &c);
+  ASSERT_FALSE(stiffness.empty());
   Recovery r;
-  CalibrateAndCompare(c, &r);
+  CalibrateAndCompare(c, stiffness, &r);
   EXPECT_GT(r.worst_start_length, 0.02);  // the start really is off
   EXPECT_GT(r.worst_start_offset, 0.012);
   EXPECT_LT(r.worst_length, 0.01);
@@ -183,7 +186,7 @@ TEST(Calibrate, RecoversSegmentLengthsWhenEveryOffsetIsOff) {
   SyntheticCase c;
   MakeSyntheticCase(LoadPerformer(testing::SourcePath("configs/markersets/performer_cmu41.csv")), 0.02, 0.02, &c);
   Recovery r;
-  CalibrateAndCompare(c, &r);
+  CalibrateAndCompare(c, {}, &r);
   EXPECT_LT(r.worst_length, 0.01);
   EXPECT_LT(r.rms_calibrated, 0.6 * r.rms_start);
   EXPECT_LT(r.result.rms_after_m, 0.2 * r.result.rms_before_m);
@@ -202,6 +205,12 @@ TEST(Calibrate, RejectsInvalidOptionsAndForeignObservations) {
   options.offset_stiffness = -1;
   EXPECT_FALSE(Calibrate(model, observations, options, &result, &error));
   EXPECT_NE(error.find("offset_stiffness"), std::string::npos) << error;
+  for (double bad : {-1.0, static_cast<double>(NAN), static_cast<double>(INFINITY)}) {
+    options = CalibrationOptions();
+    options.marker_stiffness = {{"LFWT", 0.3}, {"RFWT", bad}};
+    EXPECT_FALSE(Calibrate(model, observations, options, &result, &error)) << bad;
+    EXPECT_EQ(error, "marker_stiffness of marker 'RFWT' must be >= 0");
+  }
   options = CalibrationOptions();
   options.max_frames = 0;
   EXPECT_FALSE(Calibrate(model, observations, options, &result, &error));

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -21,13 +22,15 @@ namespace {
 
 const std::string kSet = "configs/markersets/performer_cmu41.csv";
 
-kinematics::Model LoadPerformer(const std::string& markerset, std::vector<std::string>* links_only) {
+kinematics::Model LoadPerformer(const std::string& markerset,
+                                std::vector<std::string>* links_only,
+                                std::map<std::string, double>* stiffness = nullptr) {
   kinematics::Model model;
   std::string error;
   EXPECT_TRUE(kinematics::LoadUrdf(testing::SourcePath("configs/models/performer.urdf"), kinematics::UrdfOptions(),
                                    &model, &error, nullptr))
       << error;
-  EXPECT_TRUE(LoadMarkerSet(markerset, &model, &error, links_only)) << error;
+  EXPECT_TRUE(LoadMarkerSet(markerset, &model, &error, links_only, stiffness)) << error;
   return model;
 }
 
@@ -216,9 +219,13 @@ TEST(PlaceMarkers, GivenOffsetsStayNearAndTheReportNamesEveryMarker) {
     }
   }
   const std::string csv = ::testing::TempDir() + "/placed.csv", report = ::testing::TempDir() + "/placed.json";
-  ASSERT_TRUE(WriteMarkerPlacement(placed, result, csv, report, "test set\nsecond line", &error)) << error;
-  // The written set loads back to the placed offsets.
-  const kinematics::Model again = LoadPerformer(csv, nullptr);
+  // A known and an estimated marker with a stiffness of their own, the others without.
+  const std::map<std::string, double> stiffness = {{placed.markers()[0].name, 0.3}, {placed.markers()[1].name, 2.5}};
+  ASSERT_TRUE(WriteMarkerPlacement(placed, stiffness, result, csv, report, "test set\nsecond line", &error)) << error;
+  // The written set loads back to the placed offsets and the stiffness given.
+  std::map<std::string, double> stiffness_again;
+  const kinematics::Model again = LoadPerformer(csv, nullptr, &stiffness_again);
+  EXPECT_EQ(stiffness_again, stiffness);
   ASSERT_EQ(again.num_markers(), placed.num_markers());
   for (int j = 0; j < placed.num_markers(); ++j) {
     EXPECT_LT((again.markers()[j].p_BM - placed.markers()[j].p_BM).norm(), 1e-8);

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "core/fit/load_observations.h"
@@ -51,13 +52,15 @@ Model TestModel() {
 }
 
 // The error of loading marker set `csv` into the test model ("" on success), checked to be one
-// line starting with the path and to leave the model unchanged.
+// line starting with the path and to leave the model and the stiffness unchanged.
 std::string MarkerSetError(const std::string& name, const std::string& csv) {
   const std::string path = WriteFile(name, csv);
   Model model = TestModel();
   std::string error;
-  if (LoadMarkerSet(path, &model, &error)) return "";
+  std::map<std::string, double> stiffness = {{"existing", 7.0}};
+  if (LoadMarkerSet(path, &model, &error, nullptr, &stiffness)) return "";
   EXPECT_EQ(model.num_markers(), 1) << "model changed on error";
+  EXPECT_EQ(stiffness, (std::map<std::string, double>{{"existing", 7.0}})) << "stiffness changed on error";
   EXPECT_EQ(error.find('\n'), std::string::npos) << error;
   EXPECT_EQ(error.rfind(path, 0), 0u) << error;
   return error;
@@ -73,13 +76,14 @@ TEST(LoadMarkerSet, ReadsMarkersWithWeightStiffnessAndComments) {
                                      "SENS,sensor,0.01,0,0,0.5,\n");
   Model model = TestModel();
   std::string error;
-  ASSERT_TRUE(LoadMarkerSet(path, &model, &error)) << error;
+  std::map<std::string, double> stiffness;
+  ASSERT_TRUE(LoadMarkerSet(path, &model, &error, nullptr, &stiffness)) << error;
   ASSERT_EQ(model.num_markers(), 4);
   EXPECT_EQ(model.FindMarker("LASI"), 1);
   EXPECT_EQ(model.markers()[1].weight, 2.0);
-  EXPECT_LT(model.markers()[1].stiffness, 0);  // not given
-  EXPECT_EQ(model.markers()[2].weight, 1.0);   // empty weight -> 1
-  EXPECT_EQ(model.markers()[2].stiffness, 3.5);
+  EXPECT_EQ(model.markers()[2].weight, 1.0);  // empty weight -> 1
+  // Only the markers given a stiffness are named: the others take the calibration's default.
+  EXPECT_EQ(stiffness, (std::map<std::string, double>{{"LTHI", 3.5}}));
   EXPECT_EQ(model.markers()[3].body, model.FindBody("thigh"));
   EXPECT_LT((model.markers()[3].p_BM - Eigen::Vector3d(-0.01, 0, -0.2)).norm(), 1e-15);
 }
@@ -327,7 +331,7 @@ TEST(WriteScaledUrdf, WrittenFilesReproduceTheCalibratedModel) {
   written.urdf = ::testing::TempDir() + "written.urdf";
   written.markerset = ::testing::TempDir() + "written.csv";
   ASSERT_TRUE(WriteScaledUrdf(model, written.urdf, &error)) << error;
-  ASSERT_TRUE(WriteMarkerSet(model, written.markerset, "a comment\non two lines", &error)) << error;
+  ASSERT_TRUE(WriteMarkerSet(model, {}, written.markerset, "a comment\non two lines", &error)) << error;
   Model loaded;
   ASSERT_TRUE(LoadModel(written, &loaded, nullptr, &error)) << error;
   ASSERT_EQ(loaded.num_markers(), model.num_markers());
@@ -373,20 +377,20 @@ TEST(WriteMarkerSet, StiffnessRoundTripsAndAnUnwritablePathIsAnError) {
   std::string error;
   const std::string in = WriteFile(
       "stiff_in.csv", "marker,link,x,y,z,stiffness\nA,pelvis,0.1,0,0,2.5\nB,thigh,0,0.05,-0.2,\n");
-  ASSERT_TRUE(LoadMarkerSet(in, &model, &error)) << error;
+  std::map<std::string, double> stiffness;
+  ASSERT_TRUE(LoadMarkerSet(in, &model, &error, nullptr, &stiffness)) << error;
   const std::string out = ::testing::TempDir() + "stiff_out.csv";
-  ASSERT_TRUE(WriteMarkerSet(model, out, "", &error)) << error;
+  ASSERT_TRUE(WriteMarkerSet(model, stiffness, out, "", &error)) << error;
   Model again;
   ASSERT_TRUE(kinematics::LoadUrdfString(
       kUrdf, "r.urdf", kinematics::UrdfOptions(), &again, &error, nullptr))
       << error;
-  ASSERT_TRUE(LoadMarkerSet(out, &again, &error)) << error;
-  ASSERT_EQ(again.num_markers(), 3);
-  EXPECT_LT(again.markers()[0].stiffness, 0);  // "existing": not given
-  EXPECT_EQ(again.markers()[1].stiffness, 2.5);
-  EXPECT_LT(again.markers()[2].stiffness, 0);
+  std::map<std::string, double> stiffness_again;
+  ASSERT_TRUE(LoadMarkerSet(out, &again, &error, nullptr, &stiffness_again)) << error;
+  ASSERT_EQ(again.num_markers(), 3);  // "existing" and B without a stiffness
+  EXPECT_EQ(stiffness_again, (std::map<std::string, double>{{"A", 2.5}}));
   const std::string unwritable = ::testing::TempDir() + "/no_such_directory/markerset.csv";
-  EXPECT_FALSE(WriteMarkerSet(model, unwritable, "", &error));
+  EXPECT_FALSE(WriteMarkerSet(model, stiffness, unwritable, "", &error));
   EXPECT_NE(error.find(unwritable), std::string::npos) << error;
   EXPECT_FALSE(testing::FileExists(unwritable));
 }

@@ -34,7 +34,6 @@ std::vector<MarkerSpec> MarkersOf(const Model& model) {
     spec.link = model.body(m.body).name;
     spec.p_LM = m.p_BM;
     spec.weight = m.weight;
-    spec.stiffness = m.stiffness;
     specs.push_back(spec);
   }
   return specs;
@@ -167,20 +166,20 @@ TEST(MarkerSetCsvText, WritesCommentHeaderAndOneRowPerMarker) {
   a.name = "A";
   a.link = "pelvis";
   a.p_LM = Eigen::Vector3d(0.1, 0, -1.0 / 3);
-  a.stiffness = 2.5;
   MarkerSpec b;
   b.name = "B";
   b.link = "l_femur";
   b.p_LM = Eigen::Vector3d(0, 0.05, -0.2);
   b.weight = 0.5;
   ASSERT_TRUE(AddMarkers({a, b}, &model, &error)) << error;
-  EXPECT_EQ(MarkerSetCsvText(model, "a comment\non two lines"),
+  // The stiffness column comes from the map by marker name; a marker it does not name gets none.
+  EXPECT_EQ(MarkerSetCsvText(model, {{"A", 2.5}, {"absent", 1.0}}, "a comment\non two lines"),
             "# a comment\n"
             "# on two lines\n"
             "marker,link,x,y,z,weight,stiffness\n"
             "A,pelvis,0.1,0,-0.333333333,1,2.5\n"
             "B,l_femur,0,0.05,-0.2,0.5,\n");
-  EXPECT_EQ(MarkerSetCsvText(Model(), ""), "marker,link,x,y,z,weight,stiffness\n");
+  EXPECT_EQ(MarkerSetCsvText(Model(), {}, ""), "marker,link,x,y,z,weight,stiffness\n");
 }
 
 }  // namespace

@@ -84,7 +84,8 @@ bool LoadModelFromFlags(const std::string& command,
                         bool require_markerset,
                         kinematics::Model* model,
                         std::string* error,
-                        std::vector<std::string>* links_only) {
+                        std::vector<std::string>* links_only,
+                        std::map<std::string, double>* stiffness) {
   if (FLAGS_model.empty()) {
     *error = "--model=FILE.urdf is required";
     return false;
@@ -105,7 +106,7 @@ bool LoadModelFromFlags(const std::string& command,
   files.link_scales = FLAGS_link_scales;
   files.markerset = FLAGS_markerset;
   std::vector<std::string> warnings;
-  const bool loaded = core::LoadModel(files, model, &warnings, error, links_only);
+  const bool loaded = core::LoadModel(files, model, &warnings, error, links_only, stiffness);
   for (const std::string& warning : warnings) {
     std::fprintf(stderr, "wavefit %s: warning: %s\n", command.c_str(), warning.c_str());
   }

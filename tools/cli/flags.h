@@ -18,6 +18,7 @@ DECLARE_int32(seed);          // Random seed.
 DECLARE_int32(degree);        // B-spline degree (basis, fit).
 DECLARE_int32(level);         // Resolution level (basis; fit --method=bspline).
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -51,12 +52,14 @@ bool FitRequestFromFlags(core::FitRequest* request, std::string* error);
 /// printed as "wavefit COMMAND: warning: ..." lines. @returns false with a one-line error
 /// naming the file or flag.
 /// With `links_only` non-null, marker-set rows without an offset are accepted and named there
-/// (core::LoadMarkerSet).
+/// (core::LoadMarkerSet). With `stiffness` non-null, the marker set's stiffness column is entered
+/// there by marker name (core::LoadMarkerSet).
 bool LoadModelFromFlags(const std::string& command,
                         bool require_markerset,
                         kinematics::Model* model,
                         std::string* error,
-                        std::vector<std::string>* links_only = nullptr);
+                        std::vector<std::string>* links_only = nullptr,
+                        std::map<std::string, double>* stiffness = nullptr);
 
 /// The observations of capture `path` (.c3d/.trc) in [start, end] s (end < 0: to the end), its
 /// labels renamed with --marker_map (core::LoadObservations). The unmatched labels and missing

@@ -172,6 +172,7 @@ std::shared_ptr<PyModel> FittedModel(const std::shared_ptr<PyFitResult>& r) {
   out->model = std::shared_ptr<const kinematics::Model>(r, &r->fit.model);
   out->urdf = r->fit.model_path;
   out->markerset = r->fit.markerset_path;
+  out->marker_stiffness = r->request.calibration.marker_stiffness;
   if (!r->request.calibrate) {
     out->link_scales = r->request.model_files.link_scales;
     out->scale = r->request.model_files.scale;

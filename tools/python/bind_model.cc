@@ -52,8 +52,8 @@ std::shared_ptr<PyModel> FromUrdf(const py::object& urdf,
   auto model = std::make_shared<kinematics::Model>();
   std::vector<std::string> warnings;
   std::string error;
-  if (!core::LoadModel(files, model.get(), &warnings, &error)) ThrowValue(error);
   auto out = std::make_shared<PyModel>();
+  if (!core::LoadModel(files, model.get(), &warnings, &error, nullptr, &out->marker_stiffness)) ThrowValue(error);
   out->model = model;
   out->urdf = files.urdf;
   out->markerset = files.markerset;

@@ -12,6 +12,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -32,11 +33,13 @@ using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 /// The source the library's messages give markers made from arrays ("<arrays>: ...").
 inline constexpr const char* kArraysSource = "<arrays>";
 
-/// A model with the files it was read from (a fit's report names them).
+/// A model with the files it was read from (a fit's report names them) and the marker set's
+/// stiffness column by marker name (a calibration setting, which a fit's request is given).
 struct PyModel {
   std::shared_ptr<const kinematics::Model> model;
   std::string urdf, markerset, link_scales;
   double scale = 1;
+  std::map<std::string, double> marker_stiffness;
 };
 
 /// A capture; `start` and `end` are the window read_markers kept (the fit's report gives them).

@@ -119,6 +119,7 @@ core::FitRequest FitRequestFromKeywords(const PyMarkers& markers,
   request.model_files.markerset = model.markerset;
   request.model_files.link_scales = model.link_scales;
   request.model_files.scale = model.scale;
+  request.calibration.marker_stiffness = model.marker_stiffness;
   std::string error;
   if (!py::isinstance<py::str>(method)) ThrowValue("method must be a string, got " + Repr(method));
   if (!core::SetFitOption("method", method.cast<std::string>(), "", &request, &error))

@@ -39,7 +39,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
   options.ik.seed = request.fit.frame_ik.seed;
   kinematics::Model model;
   std::vector<std::string> links_only;
-  if (!LoadModelFromFlags(kName, /*require_markerset=*/true, &model, &error, &links_only)) return Fail(kName, error);
+  if (!LoadModelFromFlags(kName, /*require_markerset=*/true, &model, &error, &links_only, &options.marker_stiffness)) {
+    return Fail(kName, error);
+  }
   core::Observations observations;
   if (!LoadObservationsFromFlags(kName, FLAGS_markers, FLAGS_start, FLAGS_end, model, &observations, &error)) {
     return Fail(kName, error);
@@ -50,7 +52,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   };
   if (!links_only.empty() &&
       !core::PlaceLinksOnlyMarkers(FLAGS_markers, observations, "", core::Observations(), links_only, options.ik,
-                                   note, &model, &error)) {
+                                   options.marker_stiffness, note, &model, &error)) {
     return Fail(kName, error);
   }
   if (!core::CalibrateAndWrite(FLAGS_markers, observations, options, FLAGS_out, note, &model, &error)) {

@@ -133,7 +133,8 @@ int RunMarkerset(const std::vector<std::string>& args) {
   FLAGS_markerset = links;
   kinematics::Model model;
   std::vector<std::string> estimated;
-  const bool loaded = LoadModelFromFlags(kName, /*require_markerset=*/true, &model, &error, &estimated);
+  const bool loaded = LoadModelFromFlags(kName, /*require_markerset=*/true, &model, &error, &estimated,
+                                         &options.calibration.marker_stiffness);
   FLAGS_markerset.clear();
   if (!loaded) return Fail(kName, error);
   core::Observations observations;
@@ -164,7 +165,10 @@ int RunMarkerset(const std::vector<std::string>& args) {
                 "%.2f mm)%s%s.\nMetres, in the frame of the body of each link, at the file geometry of the model.",
                 FLAGS_model.c_str(), estimated.size(), placed.num_markers(), FLAGS_markers.c_str(), result.frames,
                 result.rms_m * 1e3, FLAGS_neutral.empty() ? "" : " with the neutral pose of ", FLAGS_neutral.c_str());
-  if (!core::WriteMarkerPlacement(placed, result, FLAGS_out, report, comment, &error)) return Fail(kName, error);
+  if (!core::WriteMarkerPlacement(placed, options.calibration.marker_stiffness, result, FLAGS_out, report, comment,
+                                  &error)) {
+    return Fail(kName, error);
+  }
 
   std::fprintf(stderr, "%-16s %-14s %8s %8s %8s %10s %8s\n", "marker", "link", "x", "y", "z", "bone_mm", "rms_mm");
   for (const core::PlacedMarker& m : result.markers) {
