@@ -4,9 +4,6 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
-#include <cmath>
-
-#include "kinematics/internal/model_access.h"
 
 namespace wavefit::kinematics {
 
@@ -17,36 +14,12 @@ bool AddMarkers(const std::vector<MarkerSpec>& markers,
   Model result = *model;
   for (int i = 0; i < static_cast<int>(markers.size()); ++i) {
     const MarkerSpec& spec = markers[i];
-    bool added = false;
-    if (!std::isfinite(spec.stiffness)) {
-      *error = "marker '" + spec.name + "' has a non-finite stiffness";
-    } else {
-      added = AddMarker(spec.name, spec.link, spec.p_LM, spec.weight, &result, error);
-    }
-    if (!added) {
+    if (!AddMarker(spec.name, spec.link, spec.p_LM, spec.weight, &result, error)) {
       if (failed_index != nullptr) *failed_index = i;
       return false;
     }
-    internal::ModelAccess::markers(&result).back().stiffness = spec.stiffness;
   }
   *model = std::move(result);
-  return true;
-}
-
-bool SetMarkerStiffnesses(const std::vector<double>& stiffness, Model* model, std::string* error) {
-  if (static_cast<int>(stiffness.size()) != model->num_markers()) {
-    *error = "stiffness: " + std::to_string(stiffness.size()) + " values for " +
-             std::to_string(model->num_markers()) + " markers";
-    return false;
-  }
-  for (size_t j = 0; j < stiffness.size(); ++j) {
-    if (!std::isfinite(stiffness[j])) {
-      *error = "marker '" + model->markers()[j].name + "' has a non-finite stiffness";
-      return false;
-    }
-  }
-  std::vector<Marker>& markers = internal::ModelAccess::markers(model);
-  for (size_t j = 0; j < stiffness.size(); ++j) markers[j].stiffness = stiffness[j];
   return true;
 }
 

@@ -19,9 +19,6 @@ struct MarkerSpec {
   Eigen::Vector3d p_LM = Eigen::Vector3d::Zero();
   /// Weight of its residuals, >= 0.
   double weight = 1.0;
-  /// Calibration stiffness of its offset, >= 0; negative means not given (the calibration's
-  /// default applies).
-  double stiffness = -1.0;
 };
 
 /// Adds `markers` to `*model` in order, after any already there. All or nothing: on error
@@ -29,15 +26,11 @@ struct MarkerSpec {
 /// entry.
 /// @returns false with a one-line `error` naming the marker: empty or duplicate name (also
 /// against markers already in the model), unknown link, non-finite offset, negative or
-/// non-finite weight, non-finite stiffness.
+/// non-finite weight.
 bool AddMarkers(const std::vector<MarkerSpec>& markers,
                 Model* model,
                 std::string* error,
                 int* failed_index = nullptr);
-
-/// Sets every marker's calibration stiffness (size model->num_markers(); < 0: not given).
-/// @returns false with `error` on a bad size or a non-finite value.
-bool SetMarkerStiffnesses(const std::vector<double>& stiffness, Model* model, std::string* error);
 
 /// The bone of body `body` in its own frame (metres, current geometry): from the body origin (its
 /// joint centre) to `end`, the mean origin of the nearest descendant bodies whose origin is not

@@ -47,9 +47,6 @@ struct Marker {
   int body = -1;
   Eigen::Vector3d p_BM = Eigen::Vector3d::Zero();
   double weight = 1.0;
-  /// Stiffness of the calibration prior on p_BM (dimensionless, see core/setup/calibration.h: bony
-  /// landmarks stiff, cluster markers loose); < 0: not given, the calibration's default applies.
-  double stiffness = -1.0;
 };
 
 /// A rigid body: one URDF link plus every link attached to it by fixed joints (merged).

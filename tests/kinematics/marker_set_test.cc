@@ -27,21 +27,19 @@ Model TestModel() {
 MarkerSpec Spec(const std::string& name,
                 const std::string& link,
                 const Eigen::Vector3d& p_LM,
-                double weight = 1.0,
-                double stiffness = -1.0) {
+                double weight = 1.0) {
   MarkerSpec spec;
   spec.name = name;
   spec.link = link;
   spec.p_LM = p_LM;
   spec.weight = weight;
-  spec.stiffness = stiffness;
   return spec;
 }
 
-TEST(AddMarkers, AddsMarkersWithWeightStiffnessAndMergedLinks) {
+TEST(AddMarkers, AddsMarkersWithWeightAndMergedLinks) {
   Model model = TestModel();
   std::string error;
-  ASSERT_TRUE(AddMarkers({Spec("LASI", "pelvis", Eigen::Vector3d(0.1, 0.12, 0.0), 2.0, 0.5),
+  ASSERT_TRUE(AddMarkers({Spec("LASI", "pelvis", Eigen::Vector3d(0.1, 0.12, 0.0), 2.0),
                           Spec("LTHI", "thigh", Eigen::Vector3d(0.0, 0.08, -0.2)),
                           Spec("SENS", "sensor", Eigen::Vector3d(0.01, 0, 0), 0.5)},
                          &model,
@@ -51,9 +49,7 @@ TEST(AddMarkers, AddsMarkersWithWeightStiffnessAndMergedLinks) {
   EXPECT_EQ(model.FindMarker("LASI"), 0);
   EXPECT_EQ(model.FindMarker("nope"), -1);
   EXPECT_EQ(model.markers()[0].weight, 2.0);
-  EXPECT_EQ(model.markers()[0].stiffness, 0.5);
   EXPECT_EQ(model.markers()[1].weight, 1.0);
-  EXPECT_LT(model.markers()[1].stiffness, 0);  // not given
   EXPECT_EQ(model.markers()[1].body, model.FindBody("thigh"));
   EXPECT_LT((model.markers()[1].p_BM - Eigen::Vector3d(0, 0.08, -0.2)).norm(), 1e-15);
   // On the merged sensor link: rotated by pi about z and offset by (0, 0, -0.2) in the thigh.
@@ -89,9 +85,6 @@ TEST(AddMarkers, ErrorsNameTheMarkerAndLeaveTheModelUnchanged) {
       {"infinite weight",
        Spec("B", "thigh", zero, INFINITY),
        "marker 'B' has a negative or non-finite weight"},
-      {"NaN stiffness",
-       Spec("B", "thigh", zero, 1.0, NAN),
-       "marker 'B' has a non-finite stiffness"},
   };
   for (const Case& c : cases) {
     Model model = TestModel();
@@ -173,21 +166,6 @@ TEST(SegmentCentres, CentreOfMassOfTheMergedLinksElseTheBoneMidpoint) {
   // Without (or with unreadable) URDF text, bone midpoints only.
   centres = SegmentCentres(model, "not xml");
   EXPECT_TRUE(centres[model.FindBody("thigh")].isApprox(Eigen::Vector3d(0, 0, -0.4)));
-}
-
-TEST(SetMarkerStiffnesses, SetsAllOrRejectsBadSizesAndValues) {
-  Model model = TestModel();
-  std::string error;
-  ASSERT_TRUE(AddMarkers({Spec("A", "pelvis", Eigen::Vector3d::Zero()), Spec("B", "thigh", Eigen::Vector3d::Zero())},
-                         &model, &error))
-      << error;
-  ASSERT_TRUE(SetMarkerStiffnesses({0.5, -1}, &model, &error)) << error;
-  EXPECT_EQ(model.markers()[0].stiffness, 0.5);
-  EXPECT_EQ(model.markers()[1].stiffness, -1);
-  EXPECT_FALSE(SetMarkerStiffnesses({0.5}, &model, &error));
-  EXPECT_FALSE(SetMarkerStiffnesses({0.5, NAN}, &model, &error));
-  EXPECT_NE(error.find("'B'"), std::string::npos) << error;
-  EXPECT_EQ(model.markers()[0].stiffness, 0.5);
 }
 
 }  // namespace
