@@ -21,6 +21,8 @@ class ReplayCommand : public ::testing::Test {
            ::testing::UnitTest::GetInstance()->current_test_info()->name() + "/";
     ASSERT_EQ(std::system(("mkdir -p '" + dir_ + "'").c_str()), 0);
     mjcf_ = dir_ + "biped.xml";
+    // One folder per test: ctest runs the tests of this file in parallel.
+    motion_ = dir_ + "motion.npz";
     WriteText(mjcf_, BipedMjcf("autolimits=\"true\""));
   }
   // Writes the motion arrays and runs the command on them.
@@ -51,7 +53,7 @@ class ReplayCommand : public ::testing::Test {
     arrays.push_back(array);
     return arrays;
   }
-  std::string dir_, mjcf_, motion_ = ::testing::TempDir() + "replay_command_motion.npz";
+  std::string dir_, mjcf_, motion_;
 };
 
 TEST_F(ReplayCommand, PrintsTheFiguresAndWritesThemAsJson) {

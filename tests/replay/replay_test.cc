@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "tests/replay/biped_fixture.h"
 #include "tools/replay/robot_model.h"
@@ -18,7 +19,10 @@ class BipedReplay : public ::testing::Test {
  protected:
   void SetUp() override {
     InstallMujocoMessageHandlers();
-    const std::string dir = ::testing::TempDir();
+    // One folder per test: ctest runs the tests of this file in parallel.
+    const std::string dir = ::testing::TempDir() + "biped_replay_" +
+                            ::testing::UnitTest::GetInstance()->current_test_info()->name() + "/";
+    ASSERT_EQ(std::system(("mkdir -p '" + dir + "'").c_str()), 0);
     testing::WriteText(dir + "biped.xml", testing::BipedMjcf());
     std::string error;
     ASSERT_TRUE(io::WriteNpz(dir + "biped.npz", testing::BipedMotionArrays(), &error)) << error;
