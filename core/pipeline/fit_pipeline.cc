@@ -32,12 +32,12 @@ struct Context {
   }
 };
 
-ObservationLoadOptions LoadOptions(const FitRequest& request, double start, double end, std::string* error) {
-  ObservationLoadOptions options;
-  options.start = start;
-  options.end = end;
-  if (!request.marker_map.empty()) io::ReadMarkerMap(request.marker_map, &options.file_to_model, error);
-  return options;
+// The window and the label renaming of a capture read for `request`.
+bool LoadOptions(const FitRequest& request, double start, double end, ObservationLoadOptions* options,
+                 std::string* error) {
+  options->start = start;
+  options->end = end;
+  return request.marker_map.empty() || io::ReadMarkerMap(request.marker_map, &options->file_to_model, error);
 }
 
 // The observations of capture `path` in [start, end], with the unmatched labels and the missing
@@ -45,9 +45,8 @@ ObservationLoadOptions LoadOptions(const FitRequest& request, double start, doub
 bool LoadCapture(const Context& c, const std::string& path, double start, double end,
                  const kinematics::Model& model, FitPipelineResult* result, Observations* observations,
                  std::string* error) {
-  error->clear();
-  ObservationLoadOptions options = LoadOptions(c.request, start, end, error);
-  if (!error->empty()) return false;
+  ObservationLoadOptions options;
+  if (!LoadOptions(c.request, start, end, &options, error)) return false;
   if (!options.IsValid(error)) return *error = c.prefix + *error, false;
   ObservationLoadReport report;
   const bool loaded = LoadObservations(path, options, model, observations, &report, error);
@@ -238,8 +237,10 @@ bool Analyse(const Context& c, FitPipelineResult* result, std::string* error) {
 bool WritePipelineOutputs(const FitRequest& request,
                           const std::string& directory,
                           FitPipelineResult* result,
-                          std::string* error) {
+                          std::string* error,
+                          const std::function<void(nlohmann::json* report)>& edit_report) {
   FitOutputOptions output;
+  output.edit_report = edit_report;
   if (request.auto_lambda) output.lambda_selection = &result->lambda_selection;
   if (request.self_check > 0) output.self_check = &result->self_check;
   if (request.uncertainty) output.uncertainty = &result->uncertainty;
@@ -285,8 +286,9 @@ bool RunFitPipeline(const FitRequest& request,
   // Before the fit's outputs, so that a path that cannot be written leaves no report behind.
   if (!request.clean_markers.empty()) {
     if (request.markers.empty()) return *error = option_prefix + "clean_markers needs a capture file", false;
-    ObservationLoadOptions options = LoadOptions(request, request.start, request.end, error);
-    if (!WriteCleanMarkers(request.markers, options, result->model, result->data_quality, request.clean_markers,
+    ObservationLoadOptions options;
+    if (!LoadOptions(request, request.start, request.end, &options, error) ||
+        !WriteCleanMarkers(request.markers, options, result->model, result->data_quality, request.clean_markers,
                            error)) {
       return false;
     }

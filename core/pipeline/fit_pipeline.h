@@ -7,6 +7,7 @@
 // this, so each front end gets every step.
 
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -73,9 +74,11 @@ bool RunFitPipeline(const FitRequest& request,
 
 /// report.json and the other outputs of `result` into `directory` (as RunFitPipeline writes them
 /// when request.out is set). @returns false with a one-line error naming the file.
+/// `edit_report` as FitOutputOptions::edit_report.
 bool WritePipelineOutputs(const FitRequest& request,
                           const std::string& directory,
                           FitPipelineResult* result,
-                          std::string* error);
+                          std::string* error,
+                          const std::function<void(nlohmann::json* report)>& edit_report = {});
 
 }  // namespace wavefit::core

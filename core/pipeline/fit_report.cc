@@ -418,6 +418,7 @@ bool WriteFitOutputs(const kinematics::Model& model,
   report["data_quality"] = DataQualityJson(
       model, observations, output.data_quality != nullptr ? *output.data_quality : AnalyseDataQuality(model, observations, q));
   report["physics"] = PhysicsReportJson(model, observations, options, result, q, samples.q);
+  if (output.edit_report) output.edit_report(&report);
   if (errors_out != nullptr) *errors_out = errors;
   return io::WriteFileAtomically(dir + "report.json", report.dump(1) + "\n", error);
 }

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -55,6 +57,9 @@ struct FitOutputOptions {
   /// report.json's "options": each option's name and value as text (OptionValues), typed by the
   /// option table.
   std::vector<std::pair<std::string, std::string>> option_values;
+  /// Called on report.json's content just before it is written, for sections of the caller's
+  /// own (the robot stage's) or to keep figures of it; may be empty.
+  std::function<void(nlohmann::json* report)> edit_report;
 };
 
 /// Times of the output grid: the frame times, or start, start + 1/rate, ... up to the end.

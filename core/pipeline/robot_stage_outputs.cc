@@ -4,8 +4,6 @@
 #include <nlohmann/json.hpp>
 
 #include "core/analysis/data_quality.h"
-#include "core/io/atomic_file.h"
-#include "core/io/read_file.h"
 
 namespace wavefit::core {
 namespace {
@@ -44,23 +42,6 @@ nlohmann::json RobotStageJson(const FitRequest& request, const RobotStageResult&
           {"cpu_ratio", first_cpu > 0 ? nlohmann::json(robot.cpu_seconds / first_cpu) : nlohmann::json(nullptr)},
           {"iterations", robot.fit.iterations},
           {"termination", robot.fit.termination}};
-}
-
-// report.json of the robot with the stage's section and the first fit's figures beside its own.
-bool AddStageSections(const FitRequest& request, const RobotStageResult& robot, std::string* error) {
-  const std::string path = request.out + "/report.json", first_path = request.out + "/first_stage/report.json";
-  std::string text, first_text;
-  if (!io::ReadFileBytes(path, &text, error) || !io::ReadFileBytes(first_path, &first_text, error)) return false;
-  nlohmann::json report = nlohmann::json::parse(text, nullptr, false);
-  const nlohmann::json first = nlohmann::json::parse(first_text, nullptr, false);
-  if (report.is_discarded() || first.is_discarded()) return *error = path + ": cannot be read back", false;
-  report["robot_stage"] = RobotStageJson(request, robot);
-  nlohmann::json first_stage = {{"directory", "first_stage"}, {"model_file", first.value("model_file", "")}};
-  for (const char* key : {"marker_rms_m", "max_error_m", "rms_jerk_rad_s3", "total_seconds", "physics", "limits"}) {
-    if (first.contains(key)) first_stage[key] = first[key];
-  }
-  report["first_stage"] = first_stage;
-  return io::WriteFileAtomically(path, report.dump(1) + "\n", error);
 }
 
 }  // namespace
@@ -106,7 +87,15 @@ bool RunRobotStageIfAsked(const FitRequest& request,
 }
 
 bool WriteRobotStageOutputs(const FitRequest& request, FitPipelineResult* result, std::string* error) {
-  if (!WritePipelineOutputs(request, request.out + "/first_stage", result, error)) return false;
+  // The first fit's figures go beside the robot's own in its report.json.
+  nlohmann::json first_stage = {{"directory", "first_stage"}};
+  const auto keep_first = [&first_stage](nlohmann::json* report) {
+    first_stage["model_file"] = report->value("model_file", "");
+    for (const char* key : {"marker_rms_m", "max_error_m", "rms_jerk_rad_s3", "total_seconds", "physics", "limits"}) {
+      if (report->contains(key)) first_stage[key] = (*report)[key];
+    }
+  };
+  if (!WritePipelineOutputs(request, request.out + "/first_stage", result, error, keep_first)) return false;
   const RobotStageResult& robot = result->robot;
   // The analyses of the first fit (automatic lambda, self-check, uncertainty) describe the capture
   // fit: they stay in first_stage/report.json.
@@ -122,8 +111,10 @@ bool WriteRobotStageOutputs(const FitRequest& request, FitPipelineResult* result
   stage.model_path = request.model_files.urdf;
   stage.data_quality = AnalyseDataQuality(stage.model, stage.observations,
                                           stage.fit.trajectory->Evaluate(stage.observations.times, 0));
-  if (!WritePipelineOutputs(robot_request, request.out, &stage, error)) return false;
-  return AddStageSections(request, robot, error);
+  return WritePipelineOutputs(robot_request, request.out, &stage, error, [&](nlohmann::json* report) {
+    (*report)["robot_stage"] = RobotStageJson(request, robot);
+    (*report)["first_stage"] = first_stage;
+  });
 }
 
 }  // namespace wavefit::core

@@ -263,8 +263,8 @@ TEST(DataQuality, LongSwapsOfHandMarkersTheDefaultFitFollowedAreFound) {
     EXPECT_TRUE(found) << *pair.begin() << "-" << *pair.rbegin() << " [" << start << ", " << end << ")";
   }
   // Inside the RFIN-LFIN swap, few of the 120 samples are taken for outliers once it is undone
-  // (about 20 when it is not found; 10 with the loop's predicted-gain refinement, which leaves
-  // the hands' swap a little less followed).
+  // (about 20 when it is not found; the default fit follows the hands' swap in part, which leaves
+  // up to about 10).
   ASSERT_GE(lone_start, 0);
   int outliers = 0;
   for (const OutlierSample& o : quality.outliers) {
